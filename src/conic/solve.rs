@@ -1,0 +1,334 @@
+//! Assembly into CSC and the Clarabel call.
+
+use super::program::{ConeKind, ConicProgram};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use std::time::Instant;
+
+/// Solver settings. The defaults are chosen for GCS relaxations and restrictions, where
+/// 1e-7 relative accuracy is ample (the rounding only needs flows to a few digits, and every
+/// result is re-checked by the independent checker).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConicSettings {
+    /// Absolute duality-gap tolerance (default 1e-7).
+    pub tol_gap_abs: f64,
+    /// Relative duality-gap tolerance (default 1e-7).
+    pub tol_gap_rel: f64,
+    /// Primal/dual feasibility tolerance (default 1e-7).
+    pub tol_feas: f64,
+    /// Iteration limit (default 100).
+    pub max_iter: u32,
+    /// Wall-clock limit for one solve in seconds (default: none).
+    pub time_limit_s: f64,
+    /// Let Clarabel print its log (default false).
+    pub verbose: bool,
+    /// Ruiz equilibration of the data (default true).
+    pub equilibrate: bool,
+    /// Accept Clarabel's reduced-accuracy `AlmostSolved` as solved (default true).
+    pub accept_almost_solved: bool,
+}
+
+impl Default for ConicSettings {
+    fn default() -> Self {
+        Self {
+            tol_gap_abs: 1e-7,
+            tol_gap_rel: 1e-7,
+            tol_feas: 1e-7,
+            max_iter: 100,
+            time_limit_s: f64::INFINITY,
+            verbose: false,
+            equilibrate: true,
+            accept_almost_solved: true,
+        }
+    }
+}
+
+/// Outcome of a conic solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConicStatus {
+    /// Solved to the requested accuracy (or reduced accuracy, when accepted).
+    Solved,
+    /// Certified primal infeasible.
+    Infeasible,
+    /// Certified dual infeasible (the objective is unbounded below).
+    Unbounded,
+    /// Iteration or time limit reached.
+    Limit,
+    /// Numerical trouble or bad data.
+    Failed,
+}
+
+/// Result of [`ConicProgram::solve`].
+#[derive(Debug, Clone)]
+pub struct ConicSolution {
+    /// Solver verdict.
+    pub status: ConicStatus,
+    /// Clarabel's own status, for diagnostics.
+    pub raw_status: String,
+    /// Primal values, one per variable (meaningful only when solved).
+    pub x: Vec<f64>,
+    /// Objective value including the constant offset.
+    pub objective: f64,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Clarabel's solve time including its setup, in seconds.
+    pub solve_time_s: f64,
+    /// Time spent assembling CSC matrices, in seconds.
+    pub assembly_time_s: f64,
+}
+
+impl ConicSolution {
+    /// True when the primal values can be used.
+    pub fn is_solved(&self) -> bool {
+        self.status == ConicStatus::Solved
+    }
+}
+
+/// Builds a CSC matrix from triplets; duplicates are summed.
+fn csc_from_triplets(m: usize, n: usize, trip: &[(usize, usize, f64)], negate: bool) -> CscMatrix<f64> {
+    let mut count = vec![0usize; n + 1];
+    for &(_, c, _) in trip {
+        count[c + 1] += 1;
+    }
+    for j in 0..n {
+        count[j + 1] += count[j];
+    }
+    let nnz = trip.len();
+    let mut rowval = vec![0usize; nnz];
+    let mut nzval = vec![0f64; nnz];
+    let mut next = count.clone();
+    for &(r, c, v) in trip {
+        let p = next[c];
+        rowval[p] = r;
+        nzval[p] = if negate { -v } else { v };
+        next[c] += 1;
+    }
+    // Sort each column by row and merge duplicates.
+    let mut colptr = Vec::with_capacity(n + 1);
+    let mut out_r = Vec::with_capacity(nnz);
+    let mut out_v = Vec::with_capacity(nnz);
+    colptr.push(0);
+    let mut scratch: Vec<(usize, f64)> = Vec::new();
+    for j in 0..n {
+        scratch.clear();
+        scratch.extend((count[j]..count[j + 1]).map(|p| (rowval[p], nzval[p])));
+        scratch.sort_unstable_by_key(|e| e.0);
+        let mut last: Option<usize> = None;
+        for &(r, v) in &scratch {
+            if last == Some(r) {
+                if let Some(x) = out_v.last_mut() {
+                    *x += v;
+                }
+            } else {
+                out_r.push(r);
+                out_v.push(v);
+                last = Some(r);
+            }
+        }
+        colptr.push(out_r.len());
+    }
+    CscMatrix::new(m, n, colptr, out_r, out_v)
+}
+
+impl ConicProgram {
+    /// Checks that every coefficient is finite; returns a description of the first bad one.
+    pub fn check_finite(&self) -> Result<(), String> {
+        if let Some(&(r, c, v)) = self.a.iter().find(|t| !t.2.is_finite()) {
+            return Err(format!("constraint row {r}, variable {c}: coefficient {v}"));
+        }
+        if let Some((r, v)) = self.k.iter().enumerate().find(|t| !t.1.is_finite()) {
+            return Err(format!("constraint row {r}: constant {v}"));
+        }
+        if let Some((i, v)) = self.q.iter().enumerate().find(|t| !t.1.is_finite()) {
+            return Err(format!("objective variable {i}: coefficient {v}"));
+        }
+        if let Some(&(i, j, v)) = self.p.iter().find(|t| !t.2.is_finite()) {
+            return Err(format!("quadratic objective ({i},{j}): coefficient {v}"));
+        }
+        Ok(())
+    }
+
+    /// Solves the program with Clarabel (direct LDLᵀ by qdldl).
+    pub fn solve(&self, settings: &ConicSettings) -> ConicSolution {
+        let t0 = Instant::now();
+        let n = self.n_vars;
+        let m = self.k.len();
+        let fail = |why: String, assembly: f64| ConicSolution {
+            status: ConicStatus::Failed,
+            raw_status: why,
+            x: vec![f64::NAN; n],
+            objective: f64::NAN,
+            iterations: 0,
+            solve_time_s: 0.0,
+            assembly_time_s: assembly,
+        };
+        if let Err(e) = self.check_finite() {
+            return fail(format!("non-finite data: {e}"), 0.0);
+        }
+        let p = csc_from_triplets(n, n, &self.p, false);
+        let a = csc_from_triplets(m, n, &self.a, true);
+        let cones: Vec<SupportedConeT<f64>> = self
+            .blocks
+            .iter()
+            .map(|b| match b.kind {
+                ConeKind::Zero => SupportedConeT::ZeroConeT(b.rows),
+                ConeKind::Nonneg => SupportedConeT::NonnegativeConeT(b.rows),
+                ConeKind::Soc => SupportedConeT::SecondOrderConeT(b.rows),
+            })
+            .collect();
+        let assembly = t0.elapsed().as_secs_f64();
+        if n == 0 {
+            // Nothing to optimize: feasible iff every constant row is in its cone.
+            return self.solve_empty(assembly);
+        }
+        let built = DefaultSettingsBuilder::default()
+            .tol_gap_abs(settings.tol_gap_abs)
+            .tol_gap_rel(settings.tol_gap_rel)
+            .tol_feas(settings.tol_feas)
+            .max_iter(settings.max_iter)
+            .time_limit(settings.time_limit_s)
+            .verbose(settings.verbose)
+            .equilibrate_enable(settings.equilibrate)
+            .presolve_enable(true)
+            .direct_solve_method("qdldl".to_string())
+            .max_threads(1)
+            .build();
+        let cl_settings = match built {
+            Ok(s) => s,
+            Err(e) => return fail(format!("bad solver settings: {e}"), assembly),
+        };
+        let mut solver = match DefaultSolver::new(&p, &self.q, &a, &self.k, &cones, cl_settings) {
+            Ok(s) => s,
+            Err(e) => return fail(format!("solver setup: {e}"), assembly),
+        };
+        solver.solve();
+        let sol = &solver.solution;
+        let status = match sol.status {
+            SolverStatus::Solved => ConicStatus::Solved,
+            SolverStatus::AlmostSolved if settings.accept_almost_solved => ConicStatus::Solved,
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                ConicStatus::Infeasible
+            }
+            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+                ConicStatus::Unbounded
+            }
+            SolverStatus::MaxIterations | SolverStatus::MaxTime => ConicStatus::Limit,
+            _ => ConicStatus::Failed,
+        };
+        ConicSolution {
+            status,
+            raw_status: format!("{:?}", sol.status),
+            x: sol.x.clone(),
+            objective: sol.obj_val + self.objective_offset,
+            iterations: sol.iterations,
+            solve_time_s: sol.solve_time,
+            assembly_time_s: assembly,
+        }
+    }
+
+    fn solve_empty(&self, assembly: f64) -> ConicSolution {
+        let tol = 1e-9;
+        let mut row = 0;
+        let mut ok = true;
+        for b in &self.blocks {
+            let vals = &self.k[row..row + b.rows];
+            ok &= match b.kind {
+                ConeKind::Zero => vals.iter().all(|v| v.abs() <= tol),
+                ConeKind::Nonneg => vals.iter().all(|v| *v >= -tol),
+                ConeKind::Soc => vals[0] + tol >= vals[1..].iter().map(|v| v * v).sum::<f64>().sqrt(),
+            };
+            row += b.rows;
+        }
+        ConicSolution {
+            status: if ok { ConicStatus::Solved } else { ConicStatus::Infeasible },
+            raw_status: "empty".into(),
+            x: Vec::new(),
+            objective: self.objective_offset,
+            iterations: 0,
+            solve_time_s: 0.0,
+            assembly_time_s: assembly,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lp_with_bounds() {
+        // min -x - y  s.t. x + 2y ≤ 4, 0 ≤ x ≤ 3, y ≥ 0  → x = 3, y = 0.5
+        let mut p = ConicProgram::new();
+        let x = p.add_vars(2);
+        p.add_le(&[(x, 1.0), (x + 1, 2.0)], 4.0);
+        p.add_bounds(x, 0.0, 3.0);
+        p.add_bounds(x + 1, 0.0, f64::INFINITY);
+        p.add_linear_cost(x, -1.0);
+        p.add_linear_cost(x + 1, -1.0);
+        let s = p.solve(&ConicSettings::default());
+        assert!(s.is_solved(), "{}", s.raw_status);
+        assert!((s.x[0] - 3.0).abs() < 1e-6 && (s.x[1] - 0.5).abs() < 1e-6);
+        assert!((s.objective + 3.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn soc_distance_to_point() {
+        // min t s.t. t ≥ ‖(x - 3, y - 4)‖, x = 0, y = 0 → t = 5
+        let mut p = ConicProgram::new();
+        let v = p.add_vars(3);
+        p.add_eq(&[(v, 1.0)], 0.0);
+        p.add_eq(&[(v + 1, 1.0)], 0.0);
+        p.add_soc(&[(&[(v + 2, 1.0)], 0.0), (&[(v, 1.0)], -3.0), (&[(v + 1, 1.0)], -4.0)]);
+        p.add_linear_cost(v + 2, 1.0);
+        let s = p.solve(&ConicSettings::default());
+        assert!(s.is_solved());
+        assert!((s.objective - 5.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn rotated_cone_quad_over_lin() {
+        // min t + h s.t. t·h ≥ 4 (i.e. 2·(t/2)·h ≥ 2²)  → t = h = 2, objective 4
+        let mut p = ConicProgram::new();
+        let v = p.add_vars(2);
+        let (t, h) = (v, v + 1);
+        p.add_rotated_soc((&[(t, 0.5)], 0.0), (&[(h, 1.0)], 0.0), &[(&[], 2.0)]);
+        p.add_linear_cost(t, 1.0);
+        p.add_linear_cost(h, 1.0);
+        let s = p.solve(&ConicSettings::default());
+        assert!(s.is_solved());
+        assert!((s.objective - 4.0).abs() < 1e-5, "{}", s.objective);
+    }
+
+    #[test]
+    fn infeasible_is_reported() {
+        let mut p = ConicProgram::new();
+        let x = p.add_vars(1);
+        p.add_le(&[(x, 1.0)], -1.0);
+        p.add_ge0(&[(x, 1.0)], 0.0);
+        let s = p.solve(&ConicSettings::default());
+        assert_eq!(s.status, ConicStatus::Infeasible);
+    }
+
+    #[test]
+    fn quadratic_objective() {
+        // min ½·2·(x−1)² = x² − 2x + 1 → x = 1
+        let mut p = ConicProgram::new();
+        let x = p.add_vars(1);
+        p.add_quadratic_cost(x, x, 2.0);
+        p.add_linear_cost(x, -2.0);
+        p.add_objective_offset(1.0);
+        let s = p.solve(&ConicSettings::default());
+        assert!(s.is_solved());
+        assert!((s.x[0] - 1.0).abs() < 1e-6 && s.objective.abs() < 1e-6);
+    }
+
+    #[test]
+    fn nan_data_is_rejected() {
+        let mut p = ConicProgram::new();
+        let x = p.add_vars(1);
+        p.add_le(&[(x, f64::NAN)], 1.0);
+        assert_eq!(p.solve(&ConicSettings::default()).status, ConicStatus::Failed);
+    }
+}

@@ -1,0 +1,8 @@
+//! gcs-planner: trajectory optimization over graphs of convex sets (GCS).
+//!
+//! Layers, lowest first: [`conic`] (every convex solve), [`geometry`] (convex sets),
+//! [`bezier`] (curves), [`gcs`] (generic graph of convex sets: relaxation, rounding,
+//! restriction), [`trajopt`] (trajectory optimization on top of GCS), [`io`] (problem and
+//! trajectory files).
+
+pub mod conic;
