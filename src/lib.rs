@@ -5,4 +5,10 @@
 //! restriction), [`trajopt`] (trajectory optimization on top of GCS), [`io`] (problem and
 //! trajectory files).
 
+pub mod bezier;
 pub mod conic;
+pub mod gcs;
+pub mod geometry;
+pub mod io;
+pub mod plot;
+pub mod trajopt;

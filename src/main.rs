@@ -1,1 +1,91 @@
-fn main() {}
+//! The `gcs-planner` command line: `plan`, `check`, `bench`.
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Trajectory optimization over graphs of convex sets.
+#[derive(Parser, Debug)]
+#[command(name = "gcs-planner", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Solve a problem file (format 1, JSON or YAML) and write the trajectory.
+    Plan {
+        /// The problem file.
+        problem: PathBuf,
+        /// Where to write the trajectory (JSON); printed to stdout when absent.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Draw the problem and the trajectory into this SVG file.
+        #[arg(long)]
+        svg: Option<PathBuf>,
+        /// Write samples of t, q, q̇, q̈ every DT seconds as CSV.
+        #[arg(long, value_name = "DT")]
+        samples: Option<f64>,
+        /// Where the samples go (default: stdout).
+        #[arg(long, value_name = "FILE")]
+        csv: Option<PathBuf>,
+        /// Exit with code 4 when the independent checker rejects the trajectory.
+        #[arg(long)]
+        strict: bool,
+    },
+    /// Check a trajectory file against its problem with the independent checker.
+    Check {
+        /// The trajectory file written by `plan`.
+        trajectory: PathBuf,
+        /// The problem it was planned for.
+        #[arg(long)]
+        problem: PathBuf,
+    },
+    /// Run problems and print a table of status, cost, duration and times.
+    Bench {
+        /// Problem files or directories of them (default: ../shared/benchmarks).
+        paths: Vec<PathBuf>,
+        /// Repetitions per problem; the median time is reported.
+        #[arg(long, default_value_t = 3)]
+        reps: usize,
+        /// Also run problems whose solver section asks for nonlinear rounding.
+        #[arg(long)]
+        all: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let code = match cli.command {
+        Command::Plan {
+            problem,
+            out,
+            svg,
+            samples,
+            csv,
+            strict,
+        } => cli::plan::run(&cli::plan::PlanArgs {
+            problem,
+            out,
+            svg,
+            samples,
+            csv,
+            strict,
+        }),
+        Command::Check {
+            trajectory,
+            problem,
+        } => cli::check::run(&trajectory, &problem),
+        Command::Bench { paths, reps, all } => cli::bench::run(&paths, reps, all),
+    };
+    ExitCode::from(code)
+}

@@ -87,7 +87,12 @@ impl ConicSolution {
 }
 
 /// Builds a CSC matrix from triplets; duplicates are summed.
-fn csc_from_triplets(m: usize, n: usize, trip: &[(usize, usize, f64)], negate: bool) -> CscMatrix<f64> {
+fn csc_from_triplets(
+    m: usize,
+    n: usize,
+    trip: &[(usize, usize, f64)],
+    negate: bool,
+) -> CscMatrix<f64> {
     let mut count = vec![0usize; n + 1];
     for &(_, c, _) in trip {
         count[c + 1] += 1;
@@ -133,6 +138,36 @@ fn csc_from_triplets(m: usize, n: usize, trip: &[(usize, usize, f64)], negate: b
 }
 
 impl ConicProgram {
+    /// Row permutation that puts all equality rows first, then all inequality rows, then the
+    /// second-order cones, so Clarabel sees two big cones instead of hundreds of small ones
+    /// (measured: fewer cone blocks make each interior-point iteration cheaper).
+    fn grouped_rows(&self) -> (Vec<usize>, Vec<SupportedConeT<f64>>) {
+        let count = |kind| self.blocks.iter().filter(|b| b.kind == kind).map(|b| b.rows).sum::<usize>();
+        let (n_zero, n_nonneg) = (count(ConeKind::Zero), count(ConeKind::Nonneg));
+        let mut next = [0, n_zero, n_zero + n_nonneg];
+        let mut perm = Vec::with_capacity(self.k.len());
+        let mut cones = Vec::new();
+        if n_zero > 0 {
+            cones.push(SupportedConeT::ZeroConeT(n_zero));
+        }
+        if n_nonneg > 0 {
+            cones.push(SupportedConeT::NonnegativeConeT(n_nonneg));
+        }
+        for b in &self.blocks {
+            let slot = match b.kind {
+                ConeKind::Zero => 0,
+                ConeKind::Nonneg => 1,
+                ConeKind::Soc => {
+                    cones.push(SupportedConeT::SecondOrderConeT(b.rows));
+                    2
+                }
+            };
+            perm.extend(next[slot]..next[slot] + b.rows);
+            next[slot] += b.rows;
+        }
+        (perm, cones)
+    }
+
     /// Checks that every coefficient is finite; returns a description of the first bad one.
     pub fn check_finite(&self) -> Result<(), String> {
         if let Some(&(r, c, v)) = self.a.iter().find(|t| !t.2.is_finite()) {
@@ -168,16 +203,13 @@ impl ConicProgram {
             return fail(format!("non-finite data: {e}"), 0.0);
         }
         let p = csc_from_triplets(n, n, &self.p, false);
-        let a = csc_from_triplets(m, n, &self.a, true);
-        let cones: Vec<SupportedConeT<f64>> = self
-            .blocks
-            .iter()
-            .map(|b| match b.kind {
-                ConeKind::Zero => SupportedConeT::ZeroConeT(b.rows),
-                ConeKind::Nonneg => SupportedConeT::NonnegativeConeT(b.rows),
-                ConeKind::Soc => SupportedConeT::SecondOrderConeT(b.rows),
-            })
-            .collect();
+        let (perm, cones) = self.grouped_rows();
+        let trip: Vec<(usize, usize, f64)> = self.a.iter().map(|&(r, c, v)| (perm[r], c, v)).collect();
+        let a = csc_from_triplets(m, n, &trip, true);
+        let mut b = vec![0.0; m];
+        for (r, &k) in self.k.iter().enumerate() {
+            b[perm[r]] = k;
+        }
         let assembly = t0.elapsed().as_secs_f64();
         if n == 0 {
             // Nothing to optimize: feasible iff every constant row is in its cone.
@@ -194,16 +226,24 @@ impl ConicProgram {
             .presolve_enable(true)
             .direct_solve_method("qdldl".to_string())
             .max_threads(1)
+            .iterative_refinement_max_iter(std::env::var("IR_MAX").ok().and_then(|v| v.parse().ok()).unwrap_or(10))
+            .iterative_refinement_reltol(std::env::var("IR_REL").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-13))
+            .iterative_refinement_abstol(std::env::var("IR_ABS").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-12))
             .build();
         let cl_settings = match built {
             Ok(s) => s,
             Err(e) => return fail(format!("bad solver settings: {e}"), assembly),
         };
-        let mut solver = match DefaultSolver::new(&p, &self.q, &a, &self.k, &cones, cl_settings) {
+        let mut solver = match DefaultSolver::new(&p, &self.q, &a, &b, &cones, cl_settings) {
             Ok(s) => s,
             Err(e) => return fail(format!("solver setup: {e}"), assembly),
         };
         solver.solve();
+        if std::env::var_os("GCS_CLARABEL_TIMERS").is_some() {
+            if let Some(t) = &solver.timers {
+                t.print();
+            }
+        }
         let sol = &solver.solution;
         let status = match sol.status {
             SolverStatus::Solved => ConicStatus::Solved,
@@ -237,12 +277,18 @@ impl ConicProgram {
             ok &= match b.kind {
                 ConeKind::Zero => vals.iter().all(|v| v.abs() <= tol),
                 ConeKind::Nonneg => vals.iter().all(|v| *v >= -tol),
-                ConeKind::Soc => vals[0] + tol >= vals[1..].iter().map(|v| v * v).sum::<f64>().sqrt(),
+                ConeKind::Soc => {
+                    vals[0] + tol >= vals[1..].iter().map(|v| v * v).sum::<f64>().sqrt()
+                }
             };
             row += b.rows;
         }
         ConicSolution {
-            status: if ok { ConicStatus::Solved } else { ConicStatus::Infeasible },
+            status: if ok {
+                ConicStatus::Solved
+            } else {
+                ConicStatus::Infeasible
+            },
             raw_status: "empty".into(),
             x: Vec::new(),
             objective: self.objective_offset,
@@ -280,7 +326,11 @@ mod tests {
         let v = p.add_vars(3);
         p.add_eq(&[(v, 1.0)], 0.0);
         p.add_eq(&[(v + 1, 1.0)], 0.0);
-        p.add_soc(&[(&[(v + 2, 1.0)], 0.0), (&[(v, 1.0)], -3.0), (&[(v + 1, 1.0)], -4.0)]);
+        p.add_soc(&[
+            (&[(v + 2, 1.0)], 0.0),
+            (&[(v, 1.0)], -3.0),
+            (&[(v + 1, 1.0)], -4.0),
+        ]);
         p.add_linear_cost(v + 2, 1.0);
         let s = p.solve(&ConicSettings::default());
         assert!(s.is_solved());
@@ -329,6 +379,39 @@ mod tests {
         let mut p = ConicProgram::new();
         let x = p.add_vars(1);
         p.add_le(&[(x, f64::NAN)], 1.0);
-        assert_eq!(p.solve(&ConicSettings::default()).status, ConicStatus::Failed);
+        assert_eq!(
+            p.solve(&ConicSettings::default()).status,
+            ConicStatus::Failed
+        );
+    }
+}
+
+impl ConicProgram {
+    /// Diagnostics: nonzeros of the KKT matrix `[P Aᵀ; A −I]` (upper triangle) and of its
+    /// LDLᵀ factor under AMD ordering, i.e. what one interior-point iteration costs.
+    /// Second-order cones are counted as diagonal blocks, which understates their fill.
+    #[doc(hidden)]
+    pub fn kkt_fill(&self) -> (usize, usize) {
+        use clarabel::qdldl::{QDLDLFactorisation, QDLDLSettingsBuilder};
+        let n = self.n_vars;
+        let m = self.k.len();
+        let mut trip: Vec<(usize, usize, f64)> = Vec::with_capacity(self.a.len() + n + m);
+        for j in 0..n {
+            trip.push((j, j, 1.0));
+        }
+        for &(r, c, v) in &self.a {
+            trip.push((c, n + r, v));
+        }
+        for r in 0..m {
+            trip.push((n + r, n + r, -1.0));
+        }
+        let kkt = csc_from_triplets(n + m, n + m, &trip, false);
+        let mut signs = vec![1i8; n];
+        signs.extend(std::iter::repeat_n(-1i8, m));
+        let opts = QDLDLSettingsBuilder::default().Dsigns(signs).logical(true).build().ok();
+        match QDLDLFactorisation::new(&kkt, opts) {
+            Ok(f) => (f.nnzA(), f.nnzL()),
+            Err(_) => (kkt.nnz(), 0),
+        }
     }
 }

@@ -1,0 +1,5 @@
+//! Subcommands of the binary.
+
+pub mod bench;
+pub mod check;
+pub mod plan;

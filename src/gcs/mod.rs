@@ -1,0 +1,15 @@
+//! A generic graph of convex sets (GCS), independent of trajectories: the convex
+//! relaxation of the shortest-path problem, randomized rounding of its flows into paths,
+//! and the convex restriction on a fixed path.
+
+mod aggregate;
+mod emit;
+pub mod graph;
+pub mod relaxation;
+pub mod restriction;
+pub mod rounding;
+
+pub use graph::{AffineExpr, ConeType, Constraint, Cost, Edge, EdgeId, Graph, Vertex, VertexId};
+pub use relaxation::{solve_relaxation, Formulation, Relaxation, RelaxationSettings};
+pub use restriction::{build_restriction, path_cost, path_vertices, solve_restriction, Restriction};
+pub use rounding::{round_paths, RoundingSettings};

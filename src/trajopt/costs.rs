@@ -1,0 +1,60 @@
+//! Convex costs of a segment (thesis eq. 3.3-3.5): duration, control-polygon length and
+//! derivative regularization `(c/h)·Σₖ ‖Δ r⁽ⁿ⁻¹⁾ₖ‖²`.
+
+use super::layout::Layout;
+use super::problem::CostWeights;
+use crate::bezier::derivative_weights;
+use crate::gcs::{AffineExpr, Cost};
+
+/// All costs of one segment vertex with weights `w`.
+pub fn segment_costs(l: &Layout, w: &CostWeights) -> Vec<Cost> {
+    let mut costs = Vec::new();
+    if !l.has_h() {
+        return costs;
+    }
+    if w.time > 0.0 {
+        costs.push(Cost::Linear(AffineExpr::new(vec![(l.h(), w.time)], 0.0)));
+    }
+    if w.path_length > 0.0 {
+        for k in 0..l.order {
+            let rows = (0..l.n)
+                .map(|j| {
+                    AffineExpr::new(
+                        vec![(l.r(k + 1, j), w.path_length), (l.r(k, j), -w.path_length)],
+                        0.0,
+                    )
+                })
+                .collect();
+            costs.push(Cost::Norm(rows));
+        }
+    }
+    for &(n, c) in &w.derivative_regularization {
+        if let Some(cost) = derivative_regularization(l, n, c) {
+            costs.push(cost);
+        }
+    }
+    costs
+}
+
+/// `(c/h)·Σₖ ‖r⁽ⁿ⁻¹⁾ₖ₊₁ − r⁽ⁿ⁻¹⁾ₖ‖²` as one quadratic-over-linear cost (None when n > d or c = 0).
+pub fn derivative_regularization(l: &Layout, n: usize, c: f64) -> Option<Cost> {
+    if n == 0 || n > l.order || c <= 0.0 {
+        return None;
+    }
+    let w = derivative_weights(l.order, n - 1);
+    let sc = c.sqrt();
+    let mut num = Vec::new();
+    for k in 0..w.nrows() - 1 {
+        for j in 0..l.n {
+            let terms: Vec<_> = (0..=l.order)
+                .map(|p| (l.r(p, j), sc * (w[(k + 1, p)] - w[(k, p)])))
+                .filter(|t| t.1 != 0.0)
+                .collect();
+            num.push(AffineExpr::new(terms, 0.0));
+        }
+    }
+    Some(Cost::QuadOverLin {
+        num,
+        den: AffineExpr::new(vec![(l.h(), 1.0)], 0.0),
+    })
+}

@@ -1,0 +1,23 @@
+//! GCS trajectory optimization: problems made of subgraphs and connections, transcribed
+//! into a graph of convex sets and solved by relaxation, rounding and restriction.
+
+pub mod check;
+pub mod problem;
+pub mod result;
+pub mod trajectory;
+
+pub use check::CheckReport;
+pub use problem::{
+    Bounds, Connection, CostWeights, DerivativeBound, EdgeRule, Obstacle, Problem, SolverOptions,
+    Subgraph,
+};
+pub use result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
+pub use trajectory::{Segment, Trajectory};
+pub mod constraints;
+pub mod costs;
+pub mod decompose;
+pub mod layout;
+pub mod solve;
+pub mod transcribe;
+
+pub use solve::{plan, PlannerSettings};

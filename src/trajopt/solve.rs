@@ -1,0 +1,267 @@
+//! The convex GCS pipeline: transcription, preprocessing, relaxation, rounding, restriction
+//! of every rounded path in parallel, the cheapest feasible trajectory, the independent check.
+
+use super::check::check_trajectory;
+use super::decompose::{series_stages, Stage};
+use super::problem::Problem;
+use super::result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
+use super::trajectory::{Segment, Trajectory};
+use super::transcribe::{transcribe, Transcription, VertexKind};
+use crate::bezier::BezierCurve;
+use crate::conic::{ConicSettings, ConicStatus};
+use crate::gcs::{
+    round_paths, solve_relaxation, solve_restriction, RelaxationSettings, Restriction,
+    RoundingSettings,
+};
+use nalgebra::DMatrix;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Settings of the convex pipeline.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PlannerSettings {
+    /// The relaxation.
+    pub relaxation: RelaxationSettings,
+    /// The restrictions of rounded paths.
+    pub restriction: ConicSettings,
+    /// Rounding; `max_rounded_paths`, `max_rounding_trials` and `seed` are taken from the problem.
+    pub rounding: RoundingSettings,
+}
+
+/// Regions of the non-point segments of a vertex path.
+fn region_path(t: &Transcription, vertices: &[usize]) -> Vec<RegionRef> {
+    vertices
+        .iter()
+        .filter(|&&v| t.layouts[v].has_h())
+        .filter_map(|&v| match t.kinds[v] {
+            VertexKind::Region { subgraph, region } => Some((subgraph, region)),
+            VertexKind::Dummy => None,
+        })
+        .collect()
+}
+
+/// The trajectory of a solved restriction.
+pub fn trajectory_of(t: &Transcription, r: &Restriction) -> Trajectory {
+    let mut segments = Vec::new();
+    let mut time = 0.0;
+    for (k, &v) in r.vertices.iter().enumerate() {
+        let l = &t.layouts[v];
+        let VertexKind::Region { subgraph, region } = t.kinds[v] else {
+            continue;
+        };
+        if !l.has_h() {
+            continue;
+        }
+        let x = &r.values[k];
+        let cps = DMatrix::from_fn(l.n, l.order + 1, |j, c| x[l.r(c, j)]);
+        let h = x[l.h()];
+        segments.push(Segment {
+            subgraph,
+            region,
+            t_start: time,
+            duration: h,
+            curve: BezierCurve::new(cps),
+        });
+        time += h;
+    }
+    Trajectory { segments }
+}
+
+/// Solves `problem` with convex GCS (relaxation, rounding, convex restriction). Problems
+/// that split in series at pinned points (see [`series_stages`]) are solved stage by stage.
+pub fn plan(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
+    let t_all = Instant::now();
+    let Some(stages) = series_stages(problem) else {
+        return plan_whole(problem, settings);
+    };
+    let results: Vec<PlanResult> = stages
+        .par_iter()
+        .map(|s| plan_whole(&s.problem, settings))
+        .collect();
+    let mut out = combine(problem, &stages, results);
+    if let Some(traj) = &out.trajectory {
+        let t = Instant::now();
+        out.check = Some(check_trajectory(problem, traj));
+        out.timing.check = t.elapsed().as_secs_f64();
+    }
+    out.timing.total = t_all.elapsed().as_secs_f64();
+    out
+}
+
+/// Joins the stage results into one result for the original problem.
+fn combine(problem: &Problem, stages: &[Stage], results: Vec<PlanResult>) -> PlanResult {
+    let map = |s: &Stage, path: &[RegionRef]| -> Vec<RegionRef> {
+        path.iter()
+            .filter_map(|&(g, r)| s.origin[g].map(|o| (o, r)))
+            .collect()
+    };
+    let mut out = PlanResult::failure(PlanStatus::Solved, "");
+    out.error = None;
+    let (mut cost, mut lower, mut time) = (0.0, 0.0, 0.0);
+    let mut segments = Vec::new();
+    for (k, (s, r)) in stages.iter().zip(&results).enumerate() {
+        out.timing.transcription += r.timing.transcription;
+        out.timing.relaxation += r.timing.relaxation;
+        out.timing.rounding += r.timing.rounding;
+        out.stats.vertices += r.stats.vertices;
+        out.stats.edges += r.stats.edges;
+        out.stats.active_edges += r.stats.active_edges;
+        out.stats.conic_vars += r.stats.conic_vars;
+        out.stats.conic_rows += r.stats.conic_rows;
+        out.stats.conic_socs += r.stats.conic_socs;
+        out.stats.relaxation_iterations += r.stats.relaxation_iterations;
+        out.stats.relaxation_solver_s += r.stats.relaxation_solver_s;
+        for c in &r.candidates {
+            let mut c = c.clone();
+            c.path = map(s, &c.path);
+            c.status = format!("{} (stage {} of {})", c.status, k + 1, stages.len());
+            out.candidates.push(c);
+        }
+        if r.status != PlanStatus::Solved && out.status == PlanStatus::Solved {
+            out.status = r.status;
+            out.error = Some(format!(
+                "stage {} of {}: {}",
+                k + 1,
+                stages.len(),
+                r.error.as_deref().unwrap_or("")
+            ));
+        }
+        cost += r.cost.unwrap_or(f64::NAN);
+        lower += r.relaxation_cost.unwrap_or(f64::NAN);
+        out.path.extend(map(s, &r.path));
+        if let Some(t) = &r.trajectory {
+            for seg in &t.segments {
+                let mut seg = seg.clone();
+                seg.subgraph = s.origin[seg.subgraph].unwrap_or(usize::MAX);
+                seg.t_start += time;
+                segments.push(seg);
+            }
+            time += t.duration();
+        }
+    }
+    let _ = problem;
+    out.relaxation_cost = lower.is_finite().then_some(lower);
+    if out.status == PlanStatus::Solved {
+        out.cost = Some(cost);
+        out.trajectory = Some(Trajectory { segments });
+    } else {
+        out.path.clear();
+    }
+    out
+}
+
+/// Solves one problem as a single graph.
+fn plan_whole(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
+    let t_all = Instant::now();
+    let mut timing = Timing::default();
+    let t0 = Instant::now();
+    let tr = match transcribe(problem) {
+        Ok(t) => t,
+        Err(e) => return PlanResult::failure(PlanStatus::Error, format!("transcription: {e}")),
+    };
+    timing.transcription = t0.elapsed().as_secs_f64();
+    let g = &tr.graph;
+    let active = g.edges_on_source_target_walks(tr.source, tr.target);
+    let mut stats = GraphStats {
+        vertices: g.vertices.len(),
+        edges: g.edges.len(),
+        active_edges: active.iter().filter(|a| **a).count(),
+        ..GraphStats::default()
+    };
+    let finish = |mut r: PlanResult, timing: Timing, stats: GraphStats| {
+        r.timing = timing;
+        r.timing.total = t_all.elapsed().as_secs_f64();
+        r.stats = stats;
+        r
+    };
+    if stats.active_edges == 0 {
+        let r = PlanResult::failure(
+            PlanStatus::Infeasible,
+            "infeasible: no path from source to target in the region graph",
+        );
+        return finish(r, timing, stats);
+    }
+
+    let t1 = Instant::now();
+    let relax = solve_relaxation(g, tr.source, tr.target, &active, &settings.relaxation);
+    timing.relaxation = t1.elapsed().as_secs_f64();
+    (stats.conic_vars, stats.conic_rows, stats.conic_socs) = relax.size;
+    stats.relaxation_iterations = relax.solution.iterations;
+    stats.relaxation_solver_s = relax.solution.solve_time_s;
+    match relax.status {
+        ConicStatus::Solved => {}
+        ConicStatus::Infeasible => {
+            let r = PlanResult::failure(PlanStatus::Infeasible, "infeasible: the convex relaxation has no solution (no trajectory satisfies the constraints on any path)");
+            return finish(r, timing, stats);
+        }
+        s => {
+            let r = PlanResult::failure(
+                PlanStatus::Error,
+                format!("relaxation failed: {s:?} ({})", relax.solution.raw_status),
+            );
+            return finish(r, timing, stats);
+        }
+    }
+
+    let t2 = Instant::now();
+    let rounding = RoundingSettings {
+        max_rounded_paths: problem.solver.max_rounded_paths,
+        max_rounding_trials: problem.solver.max_rounding_trials,
+        seed: problem.solver.seed,
+        ..settings.rounding.clone()
+    };
+    let paths = round_paths(g, &relax.flows, tr.source, tr.target, &rounding);
+    let restrictions: Vec<Restriction> = paths
+        .par_iter()
+        .map(|p| solve_restriction(g, p, &settings.restriction))
+        .collect();
+    timing.rounding = t2.elapsed().as_secs_f64();
+
+    let candidates: Vec<Candidate> = restrictions
+        .iter()
+        .map(|r| Candidate {
+            path: region_path(&tr, &r.vertices),
+            cost: r.solution.is_solved().then_some(r.cost),
+            status: match r.status {
+                ConicStatus::Solved => "solved".into(),
+                ConicStatus::Infeasible => "infeasible".into(),
+                s => format!("failed: {s:?}"),
+            },
+            time_s: r.time_s,
+        })
+        .collect();
+    let best = restrictions
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.solution.is_solved())
+        .min_by(|a, b| a.1.cost.total_cmp(&b.1.cost))
+        .map(|(i, _)| i);
+    let mut result = PlanResult::failure(PlanStatus::Infeasible, "");
+    result.relaxation_cost = Some(relax.cost);
+    result.candidates = candidates;
+    match best {
+        None => {
+            result.error = Some(if paths.is_empty() {
+                "infeasible: rounding found no source-target path among the relaxed flows".into()
+            } else {
+                format!(
+                    "infeasible: none of the {} rounded paths has a feasible trajectory",
+                    paths.len()
+                )
+            });
+        }
+        Some(i) => {
+            let r = &restrictions[i];
+            let traj = trajectory_of(&tr, r);
+            let t3 = Instant::now();
+            result.check = Some(check_trajectory(problem, &traj));
+            timing.check = t3.elapsed().as_secs_f64();
+            result.status = PlanStatus::Solved;
+            result.error = None;
+            result.cost = Some(r.cost);
+            result.path = region_path(&tr, &r.vertices);
+            result.trajectory = Some(traj);
+        }
+    }
+    finish(result, timing, stats)
+}

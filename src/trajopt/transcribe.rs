@@ -1,0 +1,287 @@
+//! Transcription of a [`Problem`] into a graph of convex sets: one vertex per region
+//! (a Bézier segment and its duration), edges inside subgraphs and along connections,
+//! dummy vertices for multi-region sources and targets.
+
+use super::constraints as cons;
+use super::costs::segment_costs;
+use super::layout::Layout;
+use super::problem::{Connection, EdgeRule, Problem, Subgraph};
+use crate::gcs::{Constraint, Graph, Vertex, VertexId};
+use crate::geometry::{intersects_all, ConvexSet, GeometryError};
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
+
+/// Tolerance of the intersection tests that decide edges (touching regions count).
+pub const INTERSECTION_TOL: f64 = 1e-9;
+
+/// What a vertex of the transcribed graph stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VertexKind {
+    /// Region `region` of subgraph `subgraph`.
+    Region {
+        /// Subgraph index.
+        subgraph: usize,
+        /// Region index.
+        region: usize,
+    },
+    /// The empty-variable vertex joining several source (or target) regions.
+    Dummy,
+}
+
+/// The graph and the bookkeeping to read trajectories back out of it.
+#[derive(Debug, Clone)]
+pub struct Transcription {
+    /// The graph of convex sets.
+    pub graph: Graph,
+    /// Source vertex.
+    pub source: VertexId,
+    /// Target vertex.
+    pub target: VertexId,
+    /// What each vertex is.
+    pub kinds: Vec<VertexKind>,
+    /// Variable layout of each vertex (dummies: n = 0).
+    pub layouts: Vec<Layout>,
+}
+
+/// Vertex variables, set and costs of region `r` of subgraph `g`.
+fn region_vertex(p: &Problem, g: &Subgraph, gi: usize, r: usize) -> (Vertex, Layout) {
+    let l = Layout::new(p.dimension, g.order);
+    let mut constraints = cons::control_points_in_region(&l, &g.regions[r]);
+    if l.has_h() {
+        constraints.push(cons::duration_bounds(&l, g.h_min, g.h_max));
+        if let Some(v) = &g.velocity_bounds {
+            constraints.push(cons::velocity_bounds(&l, v));
+        }
+        for d in &g.derivative_bounds {
+            constraints.push(cons::derivative_bound_surrogate(
+                &l, d.order, &d.bounds, d.h0,
+            ));
+        }
+    }
+    let v = Vertex {
+        name: format!("{}[{r}]", g.name),
+        dim: l.dim(),
+        constraints,
+        costs: segment_costs(&l, &g.costs),
+    };
+    let _ = gi;
+    (v, l)
+}
+
+/// A content hash of a set, so identical regions in several subgraphs share tests.
+fn set_key(s: &ConvexSet) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    let mut put = |x: &[f64]| x.iter().for_each(|v| v.to_bits().hash(&mut h));
+    match s {
+        ConvexSet::Point(p) => put(p.as_slice()),
+        ConvexSet::Box(b) => {
+            put(b.lb.as_slice());
+            put(b.ub.as_slice());
+        }
+        ConvexSet::HPolytope(hp) => {
+            put(hp.a.as_slice());
+            put(hp.b.as_slice());
+        }
+    }
+    h.finish()
+}
+
+/// A candidate edge between two regions, to be kept if the sets (and subspace) intersect.
+struct EdgeCandidate<'a> {
+    u: VertexId,
+    v: VertexId,
+    sets: [&'a ConvexSet; 2],
+    subspace: Option<&'a ConvexSet>,
+    conn: Option<usize>,
+}
+
+/// Runs the intersection tests of all candidates, in parallel, sharing identical tests.
+fn test_candidates(cands: &[EdgeCandidate]) -> Result<Vec<bool>, GeometryError> {
+    let keys: Vec<(u64, u64, u64)> = cands
+        .iter()
+        .map(|c| {
+            let (a, b) = (set_key(c.sets[0]), set_key(c.sets[1]));
+            (a.min(b), a.max(b), c.subspace.map(set_key).unwrap_or(0))
+        })
+        .collect();
+    let mut first: HashMap<(u64, u64, u64), usize> = HashMap::new();
+    for (i, k) in keys.iter().enumerate() {
+        first.entry(*k).or_insert(i);
+    }
+    let unique: Vec<usize> = {
+        let mut u: Vec<usize> = first.values().copied().collect();
+        u.sort_unstable();
+        u
+    };
+    let results: Result<Vec<(usize, bool)>, GeometryError> = unique
+        .par_iter()
+        .map(|&i| {
+            let c = &cands[i];
+            let mut sets: Vec<&ConvexSet> = c.sets.to_vec();
+            if let Some(s) = c.subspace {
+                sets.push(s);
+            }
+            intersects_all(&sets, INTERSECTION_TOL).map(|b| (i, b))
+        })
+        .collect();
+    let by_first: HashMap<usize, bool> = results?.into_iter().collect();
+    Ok(keys.iter().map(|k| by_first[&first[k]]).collect())
+}
+
+/// Builds the graph of convex sets for `p` (assumed validated).
+pub fn transcribe(p: &Problem) -> Result<Transcription, GeometryError> {
+    let mut graph = Graph::new();
+    let mut kinds = Vec::new();
+    let mut layouts = Vec::new();
+    let mut ids: Vec<Vec<VertexId>> = Vec::new();
+    for (gi, g) in p.subgraphs.iter().enumerate() {
+        let mut row = Vec::new();
+        for r in 0..g.regions.len() {
+            let (v, l) = region_vertex(p, g, gi, r);
+            row.push(graph.add_vertex(v));
+            kinds.push(VertexKind::Region {
+                subgraph: gi,
+                region: r,
+            });
+            layouts.push(l);
+        }
+        ids.push(row);
+    }
+
+    // Candidate edges: inside subgraphs of order ≥ 1, then along connections.
+    let mut cands: Vec<EdgeCandidate> = Vec::new();
+    let mut explicit: Vec<(VertexId, VertexId)> = Vec::new();
+    for (gi, g) in p.subgraphs.iter().enumerate() {
+        if g.order == 0 {
+            continue;
+        }
+        match &g.edges {
+            EdgeRule::Intersecting => {
+                for i in 0..g.regions.len() {
+                    for j in 0..g.regions.len() {
+                        if i != j {
+                            let sets = [&g.regions[i], &g.regions[j]];
+                            cands.push(EdgeCandidate {
+                                u: ids[gi][i],
+                                v: ids[gi][j],
+                                sets,
+                                subspace: None,
+                                conn: None,
+                            });
+                        }
+                    }
+                }
+            }
+            EdgeRule::Explicit(pairs) => {
+                explicit.extend(pairs.iter().map(|&(i, j)| (ids[gi][i], ids[gi][j])))
+            }
+        }
+    }
+    for (ci, c) in p.connections.iter().enumerate() {
+        let (a, b) = (&p.subgraphs[c.from], &p.subgraphs[c.to]);
+        for i in 0..a.regions.len() {
+            for j in 0..b.regions.len() {
+                let sets = [&a.regions[i], &b.regions[j]];
+                let (u, v) = (ids[c.from][i], ids[c.to][j]);
+                cands.push(EdgeCandidate {
+                    u,
+                    v,
+                    sets,
+                    subspace: c.subspace.as_ref(),
+                    conn: Some(ci),
+                });
+            }
+        }
+    }
+    let keep = test_candidates(&cands)?;
+    let region_of = |v: VertexId| match kinds[v] {
+        VertexKind::Region { subgraph, .. } => subgraph,
+        VertexKind::Dummy => usize::MAX,
+    };
+    for (u, v) in explicit {
+        let g = &p.subgraphs[region_of(u)];
+        graph.add_edge(u, v, internal_edge(&layouts[u], &layouts[v], g), Vec::new());
+    }
+    for (c, _) in cands.iter().zip(&keep).filter(|(_, k)| **k) {
+        let (lu, lv) = (layouts[c.u], layouts[c.v]);
+        let constraints = match c.conn {
+            None => internal_edge(&lu, &lv, &p.subgraphs[region_of(c.u)]),
+            Some(ci) => connection_edge(p, &p.connections[ci], &lu, &lv),
+        };
+        graph.add_edge(c.u, c.v, constraints, Vec::new());
+    }
+
+    // Sources and targets: the single region, or a dummy joined to every region.
+    let mut terminal = |gi: usize, is_source: bool, graph: &mut Graph| -> VertexId {
+        if ids[gi].len() == 1 {
+            return ids[gi][0];
+        }
+        let name = if is_source { "source" } else { "target" };
+        let d = graph.add_vertex(Vertex {
+            name: name.into(),
+            ..Vertex::default()
+        });
+        kinds.push(VertexKind::Dummy);
+        layouts.push(Layout::new(0, 0));
+        for &r in &ids[gi] {
+            if is_source {
+                graph.add_edge(d, r, Vec::new(), Vec::new());
+            } else {
+                graph.add_edge(r, d, Vec::new(), Vec::new());
+            }
+        }
+        d
+    };
+    let source = terminal(p.source, true, &mut graph);
+    let target = terminal(p.target, false, &mut graph);
+    Ok(Transcription {
+        graph,
+        source,
+        target,
+        kinds,
+        layouts,
+    })
+}
+
+/// Constraints of an edge between two regions of subgraph `g`: C0 and the continuity
+/// surrogate up to `g.continuity_order`.
+fn internal_edge(u: &Layout, v: &Layout, g: &Subgraph) -> Vec<Constraint> {
+    let v = v.shifted(u.dim());
+    let mut c = vec![cons::position_continuity(u, &v)];
+    c.extend(cons::continuity_surrogate(
+        u,
+        &v,
+        g.continuity_order,
+        g.h0(),
+        g.h0(),
+    ));
+    c
+}
+
+/// Constraints of an edge along a connection: C0, the subspace, zero derivatives,
+/// joint velocity bounds and the continuity surrogate across the joint.
+fn connection_edge(p: &Problem, c: &Connection, u: &Layout, v: &Layout) -> Vec<Constraint> {
+    let v = v.shifted(u.dim());
+    let mut out = vec![cons::position_continuity(u, &v)];
+    if let Some(s) = &c.subspace {
+        out.extend(cons::point_in_set(s, |j| u.endpoint(true, j)));
+    }
+    for (l, at_end) in [(u, true), (&v, false)] {
+        if l.has_h() {
+            out.extend(cons::zero_derivatives(l, at_end, c.zero_derivatives));
+            if let Some(b) = &c.velocity_bounds {
+                out.push(cons::endpoint_velocity_bounds(l, at_end, b));
+            }
+        }
+    }
+    let (h0u, h0v) = (p.subgraphs[c.from].h0(), p.subgraphs[c.to].h0());
+    out.extend(cons::continuity_surrogate(
+        u,
+        &v,
+        c.continuity_order,
+        h0u,
+        h0v,
+    ));
+    out
+}
