@@ -89,9 +89,7 @@ impl BezierCurve {
         match count {
             0 => Vec::new(),
             1 => vec![self.eval(0.0)],
-            _ => (0..count)
-                .map(|i| self.eval(i as f64 / (count - 1) as f64))
-                .collect(),
+            _ => (0..count).map(|i| self.eval(i as f64 / (count - 1) as f64)).collect(),
         }
     }
 
@@ -121,11 +119,7 @@ mod tests {
     use super::*;
 
     fn cubic() -> BezierCurve {
-        BezierCurve::new(DMatrix::from_column_slice(
-            2,
-            4,
-            &[0., 0., 1., 2., 3., 2., 4., 0.],
-        ))
+        BezierCurve::new(DMatrix::from_column_slice(2, 4, &[0., 0., 1., 2., 3., 2., 4., 0.]))
     }
 
     /// Power-basis evaluation of a Bézier curve, independent of de Casteljau.

@@ -66,25 +66,10 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     let code = match cli.command {
-        Command::Plan {
-            problem,
-            out,
-            svg,
-            samples,
-            csv,
-            strict,
-        } => cli::plan::run(&cli::plan::PlanArgs {
-            problem,
-            out,
-            svg,
-            samples,
-            csv,
-            strict,
-        }),
-        Command::Check {
-            trajectory,
-            problem,
-        } => cli::check::run(&trajectory, &problem),
+        Command::Plan { problem, out, svg, samples, csv, strict } => {
+            cli::plan::run(&cli::plan::PlanArgs { problem, out, svg, samples, csv, strict })
+        }
+        Command::Check { trajectory, problem } => cli::check::run(&trajectory, &problem),
         Command::Bench { paths, reps, all } => cli::bench::run(&paths, reps, all),
     };
     ExitCode::from(code)

@@ -3,8 +3,8 @@
 use gcs_planner::geometry::{AxisBox, ConvexSet};
 use gcs_planner::trajopt::check::check_trajectory;
 use gcs_planner::trajopt::{
-    plan, Bounds, Connection, CostWeights, EdgeRule, PlanStatus, PlannerSettings, Problem,
-    SolverOptions, Subgraph,
+    plan, Bounds, Connection, CostWeights, EdgeRule, PlanStatus, PlannerSettings, Problem, SolverOptions,
+    Subgraph,
 };
 use nalgebra::DVector;
 
@@ -72,31 +72,19 @@ fn problem(start: &[&[f64]], main: Subgraph, goal: &[&[f64]]) -> Problem {
 }
 
 fn time_only() -> CostWeights {
-    CostWeights {
-        time: 1.0,
-        ..CostWeights::default()
-    }
+    CostWeights { time: 1.0, ..CostWeights::default() }
 }
 
 #[test]
 fn straight_line_in_one_box_takes_distance_over_vmax() {
     // 6 m along x at |v| ≤ 2 m/s: the optimum is exactly 3 s, for any Bézier order.
     for order in [1, 3, 6] {
-        let main = main_subgraph(
-            vec![boxed(&[-1.0, -1.0], &[10.0, 1.0])],
-            order,
-            time_only(),
-            2.0,
-        );
+        let main = main_subgraph(vec![boxed(&[-1.0, -1.0], &[10.0, 1.0])], order, time_only(), 2.0);
         let p = problem(&[&[0.0, 0.0]], main, &[&[6.0, 0.0]]);
         let r = plan(&p, &PlannerSettings::default());
         assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.error);
         let t = r.trajectory.as_ref().expect("trajectory");
-        assert!(
-            (t.duration() - 3.0).abs() < 1e-5,
-            "order {order}: duration {}",
-            t.duration()
-        );
+        assert!((t.duration() - 3.0).abs() < 1e-5, "order {order}: duration {}", t.duration());
         assert!((r.cost.expect("cost") - 3.0).abs() < 1e-5);
         // The relaxation is solved to 1e-6 relative accuracy; it is exact here (one region).
         assert!(r.relaxation_cost.expect("relaxation") <= r.cost.expect("cost") * (1.0 + 1e-5));
@@ -107,39 +95,20 @@ fn straight_line_in_one_box_takes_distance_over_vmax() {
 #[test]
 fn time_plus_length_adds_the_distance() {
     // Cost h + L: the straight segment has L = 5 (3-4-5 triangle) and h = max(3/2, 4/2) = 2.
-    let costs = CostWeights {
-        time: 1.0,
-        path_length: 1.0,
-        ..CostWeights::default()
-    };
+    let costs = CostWeights { time: 1.0, path_length: 1.0, ..CostWeights::default() };
     let main = main_subgraph(vec![boxed(&[-1.0, -1.0], &[10.0, 10.0])], 4, costs, 2.0);
     let p = problem(&[&[0.0, 0.0]], main, &[&[3.0, 4.0]]);
     let r = plan(&p, &PlannerSettings::default());
     assert_eq!(r.status, PlanStatus::Solved);
-    assert!(
-        (r.cost.expect("cost") - 7.0).abs() < 1e-5,
-        "cost {:?}",
-        r.cost
-    );
+    assert!((r.cost.expect("cost") - 7.0).abs() < 1e-5, "cost {:?}", r.cost);
 }
 
 #[test]
 fn corridor_forces_a_turn_through_the_overlap() {
     // An L-shaped free space made of two boxes; the straight line is blocked.
-    let regions = vec![
-        boxed(&[0.0, 0.0], &[4.0, 1.0]),
-        boxed(&[3.0, 0.0], &[4.0, 4.0]),
-    ];
-    let main = main_subgraph(
-        regions,
-        3,
-        CostWeights {
-            time: 1.0,
-            path_length: 1.0,
-            ..Default::default()
-        },
-        1.0,
-    );
+    let regions = vec![boxed(&[0.0, 0.0], &[4.0, 1.0]), boxed(&[3.0, 0.0], &[4.0, 4.0])];
+    let main =
+        main_subgraph(regions, 3, CostWeights { time: 1.0, path_length: 1.0, ..Default::default() }, 1.0);
     let p = problem(&[&[0.5, 0.5]], main, &[&[3.5, 3.5]]);
     let r = plan(&p, &PlannerSettings::default());
     assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.error);
@@ -149,11 +118,7 @@ fn corridor_forces_a_turn_through_the_overlap() {
     // The optimum turns at the inner corner (3, 1): two straight legs of length √6.5, each
     // taking 2.5 s at 1 m/s along its longer axis.
     let expected = 5.0 + 2.0 * 6.5f64.sqrt();
-    assert!(
-        (r.cost.expect("cost") - expected).abs() < 1e-4,
-        "cost {:?} vs {expected}",
-        r.cost
-    );
+    assert!((r.cost.expect("cost") - expected).abs() < 1e-4, "cost {:?} vs {expected}", r.cost);
 }
 
 #[test]
@@ -169,28 +134,17 @@ fn multi_start_picks_the_closer_start() {
 
 #[test]
 fn disconnected_regions_are_infeasible_with_a_reason() {
-    let regions = vec![
-        boxed(&[0.0, 0.0], &[1.0, 1.0]),
-        boxed(&[2.0, 0.0], &[3.0, 1.0]),
-    ];
+    let regions = vec![boxed(&[0.0, 0.0], &[1.0, 1.0]), boxed(&[2.0, 0.0], &[3.0, 1.0])];
     let main = main_subgraph(regions, 2, time_only(), 1.0);
     let p = problem(&[&[0.5, 0.5]], main, &[&[2.5, 0.5]]);
     let r = plan(&p, &PlannerSettings::default());
     assert_eq!(r.status, PlanStatus::Infeasible);
-    assert!(r
-        .error
-        .expect("error")
-        .contains("no path from source to target"));
+    assert!(r.error.expect("error").contains("no path from source to target"));
 }
 
 #[test]
 fn zero_velocity_at_the_ends_is_exact() {
-    let main = main_subgraph(
-        vec![boxed(&[-1.0, -1.0], &[10.0, 1.0])],
-        5,
-        time_only(),
-        2.0,
-    );
+    let main = main_subgraph(vec![boxed(&[-1.0, -1.0], &[10.0, 1.0])], 5, time_only(), 2.0);
     let mut p = problem(&[&[0.0, 0.0]], main, &[&[6.0, 0.0]]);
     p.connections = vec![conn(0, 1, 2), conn(1, 2, 2)];
     let r = plan(&p, &PlannerSettings::default());
@@ -204,10 +158,7 @@ fn zero_velocity_at_the_ends_is_exact() {
 
 #[test]
 fn checker_rejects_corrupted_trajectories() {
-    let regions = vec![
-        boxed(&[0.0, 0.0], &[4.0, 1.0]),
-        boxed(&[3.0, 0.0], &[4.0, 4.0]),
-    ];
+    let regions = vec![boxed(&[0.0, 0.0], &[4.0, 1.0]), boxed(&[3.0, 0.0], &[4.0, 4.0])];
     let main = main_subgraph(regions, 3, time_only(), 1.0);
     let p = problem(&[&[0.5, 0.5]], main, &[&[3.5, 3.5]]);
     let r = plan(&p, &PlannerSettings::default());
@@ -233,20 +184,12 @@ fn checker_rejects_corrupted_trajectories() {
         t += s.duration;
     }
     let rep = check_trajectory(&p, &fast);
-    assert!(
-        !rep.passed && rep.violations.iter().any(|v| v.contains("velocity")),
-        "{:?}",
-        rep.violations
-    );
+    assert!(!rep.passed && rep.violations.iter().any(|v| v.contains("velocity")), "{:?}", rep.violations);
 
     let mut torn = good.clone();
     let last = torn.segments[1].curve.order();
     torn.segments[1].curve.control_points[(0, 0)] += 0.01;
     let _ = last;
     let rep = check_trajectory(&p, &torn);
-    assert!(
-        !rep.passed && rep.violations.iter().any(|v| v.contains("jumps")),
-        "{:?}",
-        rep.violations
-    );
+    assert!(!rep.passed && rep.violations.iter().any(|v| v.contains("jumps")), "{:?}", rep.violations);
 }

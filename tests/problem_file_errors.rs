@@ -75,8 +75,7 @@ fn has(msg: &str, pieces: &[&str]) {
 
 /// Mutable access to a JSON path like `subgraphs/1/regions/3`.
 fn at<'a>(v: &'a mut Value, pointer: &str) -> &'a mut Value {
-    v.pointer_mut(pointer)
-        .unwrap_or_else(|| panic!("no {pointer}"))
+    v.pointer_mut(pointer).unwrap_or_else(|| panic!("no {pointer}"))
 }
 
 #[test]
@@ -123,10 +122,7 @@ fn truncated_json() {
         {"name": "s", "order": 0, "regions": [{"point": [0.5, 0.5]}]},
         {"name": "m", "order": 3, "regions": [{"vertices": [[1, 0], [2, 0"#;
     let msg = err_text(text, FileFormat::Json);
-    assert_eq!(
-        msg,
-        "subgraphs[1].regions[0].vertices[1]: EOF while parsing a list at line 3 column 73"
-    );
+    assert_eq!(msg, "subgraphs[1].regions[0].vertices[1]: EOF while parsing a list at line 3 column 73");
 }
 
 #[test]
@@ -139,14 +135,7 @@ fn trailing_characters_after_json() {
 fn nan_in_yaml() {
     let yaml = "format: gcs-planner/problem@1\ndimension: 2\nsubgraphs:\n  - name: s\n    order: 0\n    regions:\n      - point: [0.5, .nan]\nsource: s\ntarget: s\n";
     let msg = err_text(yaml, FileFormat::Yaml);
-    has(
-        &msg,
-        &[
-            "subgraphs[0].regions[0].point[1]",
-            "NaN",
-            "not a finite number",
-        ],
-    );
+    has(&msg, &["subgraphs[0].regions[0].point[1]", "NaN", "not a finite number"]);
 }
 
 #[test]
@@ -158,9 +147,7 @@ fn infinity_in_yaml() {
 
 #[test]
 fn huge_number_in_json() {
-    let text = base()
-        .to_string()
-        .replace("\"h_max\":20", "\"h_max\":1e999");
+    let text = base().to_string().replace("\"h_max\":20", "\"h_max\":1e999");
     let msg = err_text(&text, FileFormat::Json);
     has(&msg, &["subgraphs[1].h_max", "out of range"]);
 }
@@ -169,50 +156,35 @@ fn huge_number_in_json() {
 fn wrong_dimension_of_point() {
     let mut v = base();
     *at(&mut v, "/subgraphs/2/regions/0/point") = json!([1, 2, 3]);
-    assert_eq!(
-        err(&v),
-        "subgraphs[2].regions[0].point: has 3 entries, expected 2 (dimension)"
-    );
+    assert_eq!(err(&v), "subgraphs[2].regions[0].point: has 3 entries, expected 2 (dimension)");
 }
 
 #[test]
 fn wrong_dimension_of_lb() {
     let mut v = base();
     *at(&mut v, "/subgraphs/1/velocity_bounds/lb") = json!([-1]);
-    assert_eq!(
-        err(&v),
-        "subgraphs[1].velocity_bounds.lb: has 1 entries, expected 2 (dimension)"
-    );
+    assert_eq!(err(&v), "subgraphs[1].velocity_bounds.lb: has 1 entries, expected 2 (dimension)");
 }
 
 #[test]
 fn wrong_columns_of_a() {
     let mut v = base();
     *at(&mut v, "/subgraphs/1/regions/2/A/1") = json!([-1, 0, 0]);
-    assert_eq!(
-        err(&v),
-        "subgraphs[1].regions[2].A[1]: has 3 entries, expected 2 (dimension)"
-    );
+    assert_eq!(err(&v), "subgraphs[1].regions[2].A[1]: has 3 entries, expected 2 (dimension)");
 }
 
 #[test]
 fn wrong_length_of_b() {
     let mut v = base();
     *at(&mut v, "/subgraphs/1/regions/2/b") = json!([1, 2, 3]);
-    assert_eq!(
-        err(&v),
-        "subgraphs[1].regions[2].b: has 3 entries, expected 4 (rows of A)"
-    );
+    assert_eq!(err(&v), "subgraphs[1].regions[2].b: has 3 entries, expected 4 (rows of A)");
 }
 
 #[test]
 fn wrong_dimension_of_vertex() {
     let mut v = base();
     *at(&mut v, "/subgraphs/1/regions/1/vertices/2") = json!([2]);
-    assert_eq!(
-        err(&v),
-        "subgraphs[1].regions[1].vertices[2]: has 1 entries, expected 2 (dimension)"
-    );
+    assert_eq!(err(&v), "subgraphs[1].regions[1].vertices[2]: has 1 entries, expected 2 (dimension)");
 }
 
 #[test]
@@ -233,23 +205,14 @@ fn unknown_key_in_subgraph() {
 fn unknown_key_in_region() {
     let mut v = base();
     v["subgraphs"][1]["regions"][0]["radius"] = json!(3);
-    has(
-        &err(&v),
-        &["subgraphs[1].regions[0].radius", "unknown field `radius`"],
-    );
+    has(&err(&v), &["subgraphs[1].regions[0].radius", "unknown field `radius`"]);
 }
 
 #[test]
 fn unknown_key_in_connection() {
     let mut v = base();
     v["connections"][0]["zero_derivative"] = json!(1);
-    has(
-        &err(&v),
-        &[
-            "connections[0].zero_derivative",
-            "unknown field `zero_derivative`",
-        ],
-    );
+    has(&err(&v), &["connections[0].zero_derivative", "unknown field `zero_derivative`"]);
 }
 
 #[test]
@@ -257,37 +220,24 @@ fn unknown_key_in_yaml_subgraph() {
     let yaml = "format: gcs-planner/problem@1\ndimension: 1\nsubgraphs:\n  - name: s\n    order: 0\n    colour: red\n    regions:\n      - point: [0.5]\nsource: s\ntarget: s\n";
     let msg = err_text(yaml, FileFormat::Yaml);
     has(&msg, &["subgraphs[0].colour: unknown field `colour`"]);
-    assert_eq!(
-        msg.matches("subgraphs[0]").count(),
-        1,
-        "path named once: {msg}"
-    );
+    assert_eq!(msg.matches("subgraphs[0]").count(), 1, "path named once: {msg}");
 }
 
 #[test]
 fn unknown_subgraph_in_connection() {
     let mut v = base();
     v["connections"][1]["from"] = json!("mian");
-    assert_eq!(
-        err(&v),
-        "connections[1].from: unknown subgraph `mian` (known: source, main, target)"
-    );
+    assert_eq!(err(&v), "connections[1].from: unknown subgraph `mian` (known: source, main, target)");
 }
 
 #[test]
 fn unknown_source_and_target() {
     let mut v = base();
     v["source"] = json!("start");
-    assert_eq!(
-        err(&v),
-        "source: unknown subgraph `start` (known: source, main, target)"
-    );
+    assert_eq!(err(&v), "source: unknown subgraph `start` (known: source, main, target)");
     let mut v = base();
     v["target"] = json!("goal");
-    assert_eq!(
-        err(&v),
-        "target: unknown subgraph `goal` (known: source, main, target)"
-    );
+    assert_eq!(err(&v), "target: unknown subgraph `goal` (known: source, main, target)");
 }
 
 #[test]
@@ -315,19 +265,13 @@ fn swapped_velocity_bounds() {
 fn wrong_format_string() {
     let mut v = base();
     v["format"] = json!("gcs-planner/problem@2");
-    has(
-        &err(&v),
-        &["format", "gcs-planner/problem@2", "gcs-planner/problem@1"],
-    );
+    has(&err(&v), &["format", "gcs-planner/problem@2", "gcs-planner/problem@1"]);
 }
 
 #[test]
 fn trajectory_file_given_as_problem() {
     let v = json!({ "format": "gcs-planner/trajectory@1", "status": "solved" });
-    has(
-        &err(&v),
-        &["format: `gcs-planner/trajectory@1` is not supported"],
-    );
+    has(&err(&v), &["format: `gcs-planner/trajectory@1` is not supported"]);
 }
 
 #[test]
@@ -337,23 +281,14 @@ fn negative_weight() {
     assert_eq!(err(&v), "subgraphs[1].costs.time: -1 must be ≥ 0");
     let mut v = base();
     v["subgraphs"][1]["costs"]["derivative_regularization"][0]["weight"] = json!(-0.5);
-    assert_eq!(
-        err(&v),
-        "subgraphs[1].costs.derivative_regularization[0].weight: -0.5 must be ≥ 0"
-    );
+    assert_eq!(err(&v), "subgraphs[1].costs.derivative_regularization[0].weight: -0.5 must be ≥ 0");
 }
 
 #[test]
 fn regularization_order_above_subgraph_order() {
     let mut v = base();
     v["subgraphs"][1]["costs"]["derivative_regularization"][0]["order"] = json!(4);
-    has(
-        &err(&v),
-        &[
-            "subgraphs[1].costs.derivative_regularization[0].order",
-            "4 exceeds the order 3",
-        ],
-    );
+    has(&err(&v), &["subgraphs[1].costs.derivative_regularization[0].order", "4 exceeds the order 3"]);
 }
 
 #[test]
@@ -375,14 +310,7 @@ fn zero_h_min() {
 fn region_with_two_forms() {
     let mut v = base();
     v["subgraphs"][1]["regions"][0]["point"] = json!([0.5, 0.5]);
-    has(
-        &err(&v),
-        &[
-            "subgraphs[1].regions[0]",
-            "exactly one of",
-            "found `point`, `lb`, `ub`",
-        ],
-    );
+    has(&err(&v), &["subgraphs[1].regions[0]", "exactly one of", "found `point`, `lb`, `ub`"]);
 }
 
 #[test]
@@ -399,15 +327,7 @@ fn region_with_no_form_or_half_a_form() {
 fn edges_index_out_of_range() {
     let mut v = base();
     v["subgraphs"][1]["edges"] = json!([[0, 1], [1, 4]]);
-    has(
-        &err(&v),
-        &[
-            "subgraphs[1].edges[1]",
-            "[1, 4]",
-            "index 4 is out of range",
-            "4 regions",
-        ],
-    );
+    has(&err(&v), &["subgraphs[1].edges[1]", "[1, 4]", "index 4 is out of range", "4 regions"]);
 }
 
 #[test]
@@ -420,37 +340,24 @@ fn edges_self_loop_and_bad_rule() {
     has(&err(&v), &["subgraphs[1].edges", "\"all\"", "intersecting"]);
     let mut v = base();
     v["subgraphs"][1]["edges"] = json!([[0, 1], [1, 2, 3]]);
-    assert_eq!(
-        err(&v),
-        "subgraphs[1].edges[1]: [1, 2, 3] is not a pair [i, j] of region indices"
-    );
+    assert_eq!(err(&v), "subgraphs[1].edges[1]: [1, 2, 3] is not a pair [i, j] of region indices");
     let mut v = base();
     v["subgraphs"][1]["edges"] = json!([[0, 1], [0, 1]]);
-    assert_eq!(
-        err(&v),
-        "subgraphs[1].edges[1]: [0, 1] repeats subgraphs[1].edges[0]"
-    );
+    assert_eq!(err(&v), "subgraphs[1].edges[1]: [0, 1] repeats subgraphs[1].edges[0]");
 }
 
 #[test]
 fn explicit_edges_are_kept() {
     let mut v = base();
     v["subgraphs"][1]["edges"] = json!([[0, 1], [1, 2], [2, 3]]);
-    assert_eq!(
-        parse(&v).unwrap().subgraphs[1].edges,
-        EdgeRule::Explicit(vec![(0, 1), (1, 2), (2, 3)])
-    );
+    assert_eq!(parse(&v).unwrap().subgraphs[1].edges, EdgeRule::Explicit(vec![(0, 1), (1, 2), (2, 3)]));
 }
 
 #[test]
 fn empty_h_polytope_region() {
     let mut v = base();
-    v["subgraphs"][1]["regions"][2] =
-        json!({ "A": [[1, 0], [-1, 0], [0, 1], [0, -1]], "b": [1, -2, 1, 0] });
-    assert_eq!(
-        err(&v),
-        "subgraphs[1].regions[2]: the H-polytope A x <= b is empty"
-    );
+    v["subgraphs"][1]["regions"][2] = json!({ "A": [[1, 0], [-1, 0], [0, 1], [0, -1]], "b": [1, -2, 1, 0] });
+    assert_eq!(err(&v), "subgraphs[1].regions[2]: the H-polytope A x <= b is empty");
 }
 
 #[test]
@@ -464,77 +371,45 @@ fn unbounded_h_polytope_region() {
 fn derivative_bound_of_order_one() {
     let mut v = base();
     v["subgraphs"][1]["derivative_bounds"][0]["order"] = json!(1);
-    has(
-        &err(&v),
-        &[
-            "subgraphs[1].derivative_bounds[0].order",
-            "1 must be ≥ 2",
-            "velocity_bounds",
-        ],
-    );
+    has(&err(&v), &["subgraphs[1].derivative_bounds[0].order", "1 must be ≥ 2", "velocity_bounds"]);
 }
 
 #[test]
 fn derivative_bound_h0() {
     let mut v = base();
     v["subgraphs"][1]["derivative_bounds"][0]["h0"] = json!(0);
-    assert_eq!(
-        err(&v),
-        "subgraphs[1].derivative_bounds[0].h0: 0 must be > 0"
-    );
+    assert_eq!(err(&v), "subgraphs[1].derivative_bounds[0].h0: 0 must be > 0");
 }
 
 #[test]
 fn continuity_above_order() {
     let mut v = base();
     v["subgraphs"][1]["continuity_order"] = json!(4);
-    assert_eq!(
-        err(&v),
-        "subgraphs[1].continuity_order: 4 exceeds the order 3 of subgraph `main`"
-    );
+    assert_eq!(err(&v), "subgraphs[1].continuity_order: 4 exceeds the order 3 of subgraph `main`");
 }
 
 #[test]
 fn connection_checks() {
     let mut v = base();
     v["connections"][0]["zero_derivatives"] = json!(4);
-    assert_eq!(
-        err(&v),
-        "connections[0].zero_derivatives: 4 exceeds the order 3 of subgraph `main`"
-    );
+    assert_eq!(err(&v), "connections[0].zero_derivatives: 4 exceeds the order 3 of subgraph `main`");
     let mut v = base();
     v["connections"][1]["continuity_order"] = json!(4);
-    assert_eq!(
-        err(&v),
-        "connections[1].continuity_order: 4 exceeds the order 3 of subgraph `main`"
-    );
+    assert_eq!(err(&v), "connections[1].continuity_order: 4 exceeds the order 3 of subgraph `main`");
     v["connections"][1]["continuity_order"] = json!(2);
-    assert_eq!(
-        parse(&v).unwrap().connections[1].continuity_order,
-        2,
-        "a point side is not constrained"
-    );
+    assert_eq!(parse(&v).unwrap().connections[1].continuity_order, 2, "a point side is not constrained");
     let mut v = base();
     v["connections"]
         .as_array_mut()
         .unwrap()
         .push(json!({ "from": "source", "to": "target", "continuity_order": 1 }));
-    has(
-        &err(&v),
-        &[
-            "connections[2].continuity_order",
-            "both `source` and `target` are point subgraphs",
-        ],
-    );
+    has(&err(&v), &["connections[2].continuity_order", "both `source` and `target` are point subgraphs"]);
     let mut v = base();
     v["connections"][1]["to"] = json!("main");
     has(&err(&v), &["connections[1]", "both `main`"]);
     let mut v = base();
     v["connections"][1]["subspace"] = json!({ "point": [1, 2, 3] });
-    assert_eq!(
-        err(&v),
-        "connections[1].subspace.point: has 3 entries, expected 2 (dimension)"
-    );
+    assert_eq!(err(&v), "connections[1].subspace.point: has 3 entries, expected 2 (dimension)");
 }
 
 #[test]
@@ -598,10 +473,7 @@ fn missing_and_mistyped_fields() {
     has(&err(&v), &["subgraphs[1].order", "\"six\""]);
     let mut v = base();
     v["subgraphs"][1]["order"] = json!(1_000_000_000_000u64);
-    assert_eq!(
-        err(&v),
-        "subgraphs[1].order: 1000000000000 exceeds the largest supported order 64"
-    );
+    assert_eq!(err(&v), "subgraphs[1].order: 1000000000000 exceeds the largest supported order 64");
     let mut v = base();
     v["dimension"] = json!(0);
     assert_eq!(err(&v), "dimension: 0 must be ≥ 1");
@@ -611,14 +483,7 @@ fn missing_and_mistyped_fields() {
 fn defaults_apply_where_not_set() {
     let mut v = base();
     let main = v["subgraphs"][1].as_object_mut().unwrap();
-    for k in [
-        "h_min",
-        "h_max",
-        "costs",
-        "velocity_bounds",
-        "derivative_bounds",
-        "continuity_order",
-    ] {
+    for k in ["h_min", "h_max", "costs", "velocity_bounds", "derivative_bounds", "continuity_order"] {
         main.remove(k);
     }
     v["defaults"] = json!({
@@ -643,14 +508,8 @@ fn defaults_apply_where_not_set() {
     assert_eq!(parse(&v).unwrap().subgraphs[1].continuity_order, 1);
     // Defaults are checked, and order checks name their source.
     v["defaults"]["continuity_order"] = json!(9);
-    v["subgraphs"][1]
-        .as_object_mut()
-        .unwrap()
-        .remove("continuity_order");
-    assert_eq!(
-        err(&v),
-        "defaults.continuity_order: 9 exceeds the order 3 of subgraph `main`"
-    );
+    v["subgraphs"][1].as_object_mut().unwrap().remove("continuity_order");
+    assert_eq!(err(&v), "defaults.continuity_order: 9 exceeds the order 3 of subgraph `main`");
     v["defaults"]["velocity_bounds"] = json!({ "lb": [1, 1], "ub": [0, 1] });
     assert_eq!(err(&v), "defaults.velocity_bounds: lb[0]=1 > ub[0]=0");
     v["defaults"]["colour"] = json!(1);
@@ -719,13 +578,8 @@ fn file_reading_picks_format_and_reports_io() {
     std::fs::write(&json_path, base().to_string()).unwrap();
     let other = dir.join("p.problem");
     std::fs::write(&other, base().to_string()).unwrap();
-    assert_eq!(
-        read_problem_file(&json_path).unwrap(),
-        read_problem_file(&other).unwrap()
-    );
-    let missing = read_problem_file(&dir.join("nope.json"))
-        .unwrap_err()
-        .to_string();
+    assert_eq!(read_problem_file(&json_path).unwrap(), read_problem_file(&other).unwrap());
+    let missing = read_problem_file(&dir.join("nope.json")).unwrap_err().to_string();
     has(&missing, &["cannot read", "nope.json"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -734,10 +588,7 @@ fn file_reading_picks_format_and_reports_io() {
 fn every_benchmark_parses() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/benchmarks");
     let Ok(entries) = std::fs::read_dir(&dir) else {
-        println!(
-            "note: {} is absent; benchmark parsing skipped",
-            dir.display()
-        );
+        println!("note: {} is absent; benchmark parsing skipped", dir.display());
         return;
     };
     let mut files: Vec<_> = entries
@@ -748,11 +599,7 @@ fn every_benchmark_parses() {
     assert!(!files.is_empty(), "no benchmark files in {}", dir.display());
     for f in &files {
         let p = read_problem_file(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
-        assert!(
-            p.subgraphs.iter().all(|s| !s.regions.is_empty()),
-            "{}",
-            f.display()
-        );
+        assert!(p.subgraphs.iter().all(|s| !s.regions.is_empty()), "{}", f.display());
         assert_ne!(p.source, p.target);
     }
 }
@@ -762,12 +609,7 @@ fn spec_example(spec: &str) -> Option<String> {
     let start = spec.find("```jsonc")? + "```jsonc".len();
     let body = &spec[start..];
     let body = &body[..body.find("```")?];
-    Some(
-        body.lines()
-            .map(|l| l.find("//").map_or(l, |i| &l[..i]))
-            .collect::<Vec<_>>()
-            .join("\n"),
-    )
+    Some(body.lines().map(|l| l.find("//").map_or(l, |i| &l[..i])).collect::<Vec<_>>().join("\n"))
 }
 
 #[test]
@@ -778,13 +620,9 @@ fn spec_example_parses() {
         return;
     };
     let text = spec_example(&spec).expect("a ```jsonc block");
-    let p =
-        parse_problem_str(&text, FileFormat::Json).unwrap_or_else(|e| panic!("spec example: {e}"));
+    let p = parse_problem_str(&text, FileFormat::Json).unwrap_or_else(|e| panic!("spec example: {e}"));
     let main = &p.subgraphs[1];
-    assert_eq!(
-        (main.order, main.regions.len(), main.continuity_order),
-        (6, 4, 2)
-    );
+    assert_eq!((main.order, main.regions.len(), main.continuity_order), (6, 4, 2));
     assert_eq!(main.costs.derivative_regularization, vec![(4, 0.01)]);
     assert_eq!(p.connections[1].continuity_order, 2);
     assert_eq!(p.obstacles.len(), 2);
@@ -796,13 +634,8 @@ fn spec_example_parses() {
 fn pointers(v: &Value, at: String, out: &mut Vec<String>) {
     out.push(at.clone());
     match v {
-        Value::Object(m) => m
-            .iter()
-            .for_each(|(k, x)| pointers(x, format!("{at}/{k}"), out)),
-        Value::Array(a) => a
-            .iter()
-            .enumerate()
-            .for_each(|(i, x)| pointers(x, format!("{at}/{i}"), out)),
+        Value::Object(m) => m.iter().for_each(|(k, x)| pointers(x, format!("{at}/{k}"), out)),
+        Value::Array(a) => a.iter().enumerate().for_each(|(i, x)| pointers(x, format!("{at}/{i}"), out)),
         _ => {}
     }
 }
@@ -827,9 +660,7 @@ fn mutations_never_panic_and_give_one_line() {
     ];
     let mut seed: u64 = 12345;
     let mut next = |m: usize| {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((seed >> 33) as usize) % m
     };
     for _ in 0..400 {

@@ -5,15 +5,8 @@ use gcs_planner::trajopt::{plan, PlanResult, PlannerSettings};
 use std::path::{Path, PathBuf};
 
 fn collect(paths: &[PathBuf]) -> Vec<PathBuf> {
-    let default = [PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/benchmarks"
-    ))];
-    let roots = if paths.is_empty() {
-        &default[..]
-    } else {
-        paths
-    };
+    let default = [PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/benchmarks"))];
+    let roots = if paths.is_empty() { &default[..] } else { paths };
     let mut files = Vec::new();
     for r in roots {
         if r.is_dir() {
@@ -22,12 +15,7 @@ fn collect(paths: &[PathBuf]) -> Vec<PathBuf> {
                 .flatten()
                 .flatten()
                 .map(|e| e.path())
-                .filter(|p| {
-                    matches!(
-                        p.extension().and_then(|e| e.to_str()),
-                        Some("json" | "yaml" | "yml")
-                    )
-                })
+                .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("json" | "yaml" | "yml")))
                 .collect();
             found.sort();
             files.extend(found);
@@ -43,11 +31,9 @@ fn peak_rss_mib() -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
-            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| {
-                l.split_whitespace()
-                    .nth(1)
-                    .and_then(|v| v.parse::<f64>().ok())
-            })
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse::<f64>().ok()))
         })
         .map(|kib| kib / 1024.0)
         .unwrap_or(0.0)
@@ -63,14 +49,11 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn fmt(x: Option<f64>, digits: usize) -> String {
-    x.map(|v| format!("{v:.digits$}"))
-        .unwrap_or_else(|| "-".into())
+    x.map(|v| format!("{v:.digits$}")).unwrap_or_else(|| "-".into())
 }
 
 fn name_of(p: &Path) -> String {
-    p.file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default()
+    p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
 }
 
 /// Runs `bench`; returns the exit code (non-zero if any problem failed to solve or check).
@@ -96,9 +79,7 @@ pub fn run(paths: &[PathBuf], reps: usize, all: bool) -> u8 {
             continue;
         }
         let settings = PlannerSettings::default();
-        let mut runs: Vec<PlanResult> = (0..reps.max(1))
-            .map(|_| plan(&problem, &settings))
-            .collect();
+        let mut runs: Vec<PlanResult> = (0..reps.max(1)).map(|_| plan(&problem, &settings)).collect();
         let total = median(runs.iter().map(|r| r.timing.total).collect());
         let relax = median(runs.iter().map(|r| r.timing.relaxation).collect());
         let round = median(runs.iter().map(|r| r.timing.rounding).collect());

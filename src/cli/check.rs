@@ -31,11 +31,8 @@ pub fn run(trajectory: &Path, problem: &Path) -> u8 {
         }
     };
     let report = check_trajectory(&p, &traj);
-    let metrics: serde_json::Map<String, serde_json::Value> = report
-        .metrics
-        .iter()
-        .map(|(k, v)| (k.clone(), serde_json::json!(v)))
-        .collect();
+    let metrics: serde_json::Map<String, serde_json::Value> =
+        report.metrics.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect();
     println!(
         "{}",
         serde_json::json!({ "passed": report.passed, "violations": report.violations, "metrics": metrics })

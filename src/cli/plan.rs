@@ -28,8 +28,7 @@ pub struct PlanArgs {
 }
 
 fn write_json(path: &Option<PathBuf>, value: &serde_json::Value) -> Result<(), String> {
-    let text = serde_json::to_string_pretty(value)
-        .map_err(|e| format!("serializing the trajectory: {e}"))?;
+    let text = serde_json::to_string_pretty(value).map_err(|e| format!("serializing the trajectory: {e}"))?;
     match path {
         Some(p) => std::fs::write(p, text + "\n").map_err(|e| format!("{}: {e}", p.display())),
         None => {
@@ -67,23 +66,17 @@ pub fn run(a: &PlanArgs) -> u8 {
         }
     }
     if result.status != PlanStatus::Solved {
-        eprintln!(
-            "{}",
-            result.error.as_deref().unwrap_or(result.status.as_str())
-        );
+        eprintln!("{}", result.error.as_deref().unwrap_or(result.status.as_str()));
         return EXIT_NOT_SOLVED;
     }
     if let (Some(dt), Some(traj)) = (a.samples, &result.trajectory) {
         let written = match &a.csv {
-            Some(p) => File::create(p)
-                .map_err(|e| format!("{}: {e}", p.display()))
-                .and_then(|f| {
-                    let mut w = BufWriter::new(f);
-                    write_samples_csv(traj, dt, &mut w).map_err(|e| e.to_string())?;
-                    w.flush().map_err(|e| e.to_string())
-                }),
-            None => write_samples_csv(traj, dt, &mut std::io::stdout().lock())
-                .map_err(|e| e.to_string()),
+            Some(p) => File::create(p).map_err(|e| format!("{}: {e}", p.display())).and_then(|f| {
+                let mut w = BufWriter::new(f);
+                write_samples_csv(traj, dt, &mut w).map_err(|e| e.to_string())?;
+                w.flush().map_err(|e| e.to_string())
+            }),
+            None => write_samples_csv(traj, dt, &mut std::io::stdout().lock()).map_err(|e| e.to_string()),
         };
         if let Err(e) = written {
             eprintln!("samples: {e}");

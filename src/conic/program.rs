@@ -68,10 +68,7 @@ impl ConicProgram {
 
     /// Number of second-order cones.
     pub fn num_socs(&self) -> usize {
-        self.blocks
-            .iter()
-            .filter(|b| b.kind == ConeKind::Soc)
-            .count()
+        self.blocks.iter().filter(|b| b.kind == ConeKind::Soc).count()
     }
 
     /// Number of stored nonzeros in the constraint matrix.
@@ -134,10 +131,7 @@ impl ConicProgram {
     /// Adds the second-order cone `e₀ ≥ ‖(e₁, …, e_m)‖₂` over affine expressions
     /// `eᵢ = Σ terms + constant`.
     pub fn add_soc(&mut self, rows: &[(&[Term], f64)]) {
-        assert!(
-            !rows.is_empty(),
-            "a second-order cone needs at least one row"
-        );
+        assert!(!rows.is_empty(), "a second-order cone needs at least one row");
         self.open_block(ConeKind::Soc, rows.len());
         for (terms, c) in rows {
             self.push_row(terms, *c);
@@ -146,11 +140,7 @@ impl ConicProgram {
 
     /// Adds a second-order cone whose rows are given row by row through a callback, so
     /// callers need not allocate: `row(i, &mut terms) -> constant` fills the terms of row `i`.
-    pub fn add_soc_with(
-        &mut self,
-        n_rows: usize,
-        mut row: impl FnMut(usize, &mut Vec<Term>) -> f64,
-    ) {
+    pub fn add_soc_with(&mut self, n_rows: usize, mut row: impl FnMut(usize, &mut Vec<Term>) -> f64) {
         assert!(n_rows > 0, "a second-order cone needs at least one row");
         self.open_block(ConeKind::Soc, n_rows);
         let mut buf = Vec::new();

@@ -13,19 +13,11 @@ pub(crate) struct Emitter<'a> {
 
 impl<'a> Emitter<'a> {
     pub fn new(prog: &'a mut ConicProgram) -> Self {
-        Self {
-            prog,
-            buf: Vec::new(),
-        }
+        Self { prog, buf: Vec::new() }
     }
 
     /// Fills `buf` with the mapped terms of `e`; returns the constant left over.
-    fn fill(
-        buf: &mut Vec<Term>,
-        e: &AffineExpr,
-        map: &impl Fn(usize) -> Var,
-        phi: Option<Var>,
-    ) -> f64 {
+    fn fill(buf: &mut Vec<Term>, e: &AffineExpr, map: &impl Fn(usize) -> Var, phi: Option<Var>) -> f64 {
         buf.clear();
         buf.extend(e.terms.iter().map(|&(i, c)| (map(i), c)));
         match phi {
@@ -55,8 +47,7 @@ impl<'a> Emitter<'a> {
             }
             ConeType::Soc => {
                 let rows = &c.rows;
-                self.prog
-                    .add_soc_with(rows.len(), |i, buf| Self::fill(buf, &rows[i], map, phi));
+                self.prog.add_soc_with(rows.len(), |i, buf| Self::fill(buf, &rows[i], map, phi));
             }
         }
     }

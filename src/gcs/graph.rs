@@ -58,39 +58,21 @@ pub struct Constraint {
 impl Constraint {
     /// `e = 0`.
     pub fn eq(e: AffineExpr) -> Self {
-        Self {
-            cone: ConeType::Zero,
-            rows: vec![e],
-        }
+        Self { cone: ConeType::Zero, rows: vec![e] }
     }
     /// `e ≥ 0`.
     pub fn ge0(e: AffineExpr) -> Self {
-        Self {
-            cone: ConeType::Nonneg,
-            rows: vec![e],
-        }
+        Self { cone: ConeType::Nonneg, rows: vec![e] }
     }
 
     /// Largest violation at `x` (0 when satisfied).
     pub fn violation(&self, x: &[f64]) -> f64 {
         match self.cone {
-            ConeType::Zero => self
-                .rows
-                .iter()
-                .map(|r| r.eval(x).abs())
-                .fold(0.0, f64::max),
-            ConeType::Nonneg => self
-                .rows
-                .iter()
-                .map(|r| (-r.eval(x)).max(0.0))
-                .fold(0.0, f64::max),
+            ConeType::Zero => self.rows.iter().map(|r| r.eval(x).abs()).fold(0.0, f64::max),
+            ConeType::Nonneg => self.rows.iter().map(|r| (-r.eval(x)).max(0.0)).fold(0.0, f64::max),
             ConeType::Soc => {
                 let t = self.rows[0].eval(x);
-                let n = self.rows[1..]
-                    .iter()
-                    .map(|r| r.eval(x).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
+                let n = self.rows[1..].iter().map(|r| r.eval(x).powi(2)).sum::<f64>().sqrt();
                 (n - t).max(0.0)
             }
         }
@@ -198,12 +180,7 @@ impl Graph {
         constraints: Vec<Constraint>,
         costs: Vec<Cost>,
     ) -> EdgeId {
-        self.edges.push(Edge {
-            u,
-            v,
-            constraints,
-            costs,
-        });
+        self.edges.push(Edge { u, v, constraints, costs });
         self.edges.len() - 1
     }
 
@@ -270,11 +247,7 @@ impl Graph {
                     continue;
                 }
                 for &e in &adj[x] {
-                    let y = if forward {
-                        self.edges[e].v
-                    } else {
-                        self.edges[e].u
-                    };
+                    let y = if forward { self.edges[e].v } else { self.edges[e].u };
                     if !seen[y] {
                         seen[y] = true;
                         stack.push(y);

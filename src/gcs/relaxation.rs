@@ -43,7 +43,12 @@ impl Default for RelaxationSettings {
             formulation: Formulation::VertexAggregate,
             lean_tail_copies: true,
             two_cycle_cuts: false,
-            conic: ConicSettings { tol_gap_abs: 1e-6, tol_gap_rel: 1e-6, tol_feas: 1e-6, ..ConicSettings::default() },
+            conic: ConicSettings {
+                tol_gap_abs: 1e-6,
+                tol_gap_rel: 1e-6,
+                tol_feas: 1e-6,
+                ..ConicSettings::default()
+            },
         }
     }
 }
@@ -171,10 +176,7 @@ pub fn solve_relaxation(
         let tmap = |i: usize| tail0[e] + tp[i];
         let vert_u = &graph.vertices[u];
         for c in &vert_u.constraints {
-            if c.rows
-                .iter()
-                .all(|r| r.terms.iter().all(|&(i, _)| tp[i] != usize::MAX))
-            {
+            if c.rows.iter().all(|r| r.terms.iter().all(|&(i, _)| tp[i] != usize::MAX)) {
                 em.constraint(c, &tmap, p);
             }
         }
@@ -295,11 +297,26 @@ fn solve_aggregate(
             vertex_sums[v].copy_from_slice(&solution.x[built.y0[v]..built.y0[v] + d]);
         }
     }
-    Relaxation { status: solution.status, cost: solution.objective, flows, vertex_sums, vertex_flows, size, build_time_s, solution }
+    Relaxation {
+        status: solution.status,
+        cost: solution.objective,
+        flows,
+        vertex_sums,
+        vertex_flows,
+        size,
+        build_time_s,
+        solution,
+    }
 }
 
 /// Diagnostics: the aggregate relaxation's conic program, unsolved.
 #[doc(hidden)]
-pub fn build_program(graph: &Graph, source: VertexId, target: VertexId, active: &[bool], _s: &RelaxationSettings) -> ConicProgram {
+pub fn build_program(
+    graph: &Graph,
+    source: VertexId,
+    target: VertexId,
+    active: &[bool],
+    _s: &RelaxationSettings,
+) -> ConicProgram {
     super::aggregate::build(graph, source, target, active).prog
 }

@@ -39,10 +39,7 @@ pub fn path_vertices(graph: &Graph, edges: &[EdgeId]) -> Vec<VertexId> {
 pub fn build_restriction(graph: &Graph, edges: &[EdgeId]) -> (ConicProgram, Vec<usize>) {
     let vertices = path_vertices(graph, edges);
     let mut prog = ConicProgram::new();
-    let offsets: Vec<usize> = vertices
-        .iter()
-        .map(|&v| prog.add_vars(graph.vertices[v].dim))
-        .collect();
+    let offsets: Vec<usize> = vertices.iter().map(|&v| prog.add_vars(graph.vertices[v].dim)).collect();
     let mut em = Emitter::new(&mut prog);
     for (k, &v) in vertices.iter().enumerate() {
         let off = offsets[k];
@@ -103,11 +100,7 @@ pub fn path_cost(graph: &Graph, edges: &[EdgeId], values: &[Vec<f64>]) -> f64 {
     let vertices = path_vertices(graph, edges);
     let mut total = 0.0;
     for (k, &v) in vertices.iter().enumerate() {
-        total += graph.vertices[v]
-            .costs
-            .iter()
-            .map(|c| c.eval(&values[k]))
-            .sum::<f64>();
+        total += graph.vertices[v].costs.iter().map(|c| c.eval(&values[k])).sum::<f64>();
     }
     for (k, &e) in edges.iter().enumerate() {
         let mut x = values[k].clone();

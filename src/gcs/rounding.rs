@@ -96,10 +96,7 @@ fn walk(
     while at != target {
         cand.clear();
         cand.extend(
-            out_edges[at]
-                .iter()
-                .copied()
-                .filter(|&e| !visited[graph.edges[e].v] && !dead[graph.edges[e].v]),
+            out_edges[at].iter().copied().filter(|&e| !visited[graph.edges[e].v] && !dead[graph.edges[e].v]),
         );
         if cand.is_empty() {
             dead[at] = true;

@@ -23,10 +23,7 @@ impl AxisBox {
     /// Re-checks the invariants of [`AxisBox::new`] (the fields are public).
     pub fn validate(&self) -> Result<(), GeometryError> {
         if self.lb.len() != self.ub.len() {
-            return Err(GeometryError::DimensionMismatch {
-                expected: self.lb.len(),
-                found: self.ub.len(),
-            });
+            return Err(GeometryError::DimensionMismatch { expected: self.lb.len(), found: self.ub.len() });
         }
         if self.lb.is_empty() {
             return Err(GeometryError::ZeroDimension);
@@ -35,11 +32,7 @@ impl AxisBox {
         check_finite("ub", self.ub.as_slice())?;
         for (i, (&l, &u)) in self.lb.iter().zip(self.ub.iter()).enumerate() {
             if l > u {
-                return Err(GeometryError::BoundsSwapped {
-                    index: i,
-                    lb: l,
-                    ub: u,
-                });
+                return Err(GeometryError::BoundsSwapped { index: i, lb: l, ub: u });
             }
         }
         Ok(())
@@ -76,9 +69,8 @@ impl AxisBox {
     /// different dimensions.
     pub fn intersects(&self, other: &AxisBox, tol: f64) -> bool {
         self.dim() == other.dim()
-            && (0..self.dim()).all(|i| {
-                self.lb[i] - tol <= other.ub[i] + tol && other.lb[i] - tol <= self.ub[i] + tol
-            })
+            && (0..self.dim())
+                .all(|i| self.lb[i] - tol <= other.ub[i] + tol && other.lb[i] - tol <= self.ub[i] + tol)
     }
 
     /// The common part of two boxes, `None` if they do not overlap (touching boxes give a
@@ -90,10 +82,7 @@ impl AxisBox {
         }
         let lb = DVector::from_fn(n, |i, _| self.lb[i].max(other.lb[i]));
         let ub = DVector::from_fn(n, |i, _| self.ub[i].min(other.ub[i]));
-        lb.iter()
-            .zip(ub.iter())
-            .all(|(l, u)| l <= u)
-            .then_some(AxisBox { lb, ub })
+        lb.iter().zip(ub.iter()).all(|(l, u)| l <= u).then_some(AxisBox { lb, ub })
     }
 
     /// The box as `[I; −I] x ≤ [ub; −lb]`.
@@ -116,53 +105,22 @@ mod tests {
     use super::*;
 
     fn bx(lb: &[f64], ub: &[f64]) -> AxisBox {
-        AxisBox::new(
-            DVector::from_column_slice(lb),
-            DVector::from_column_slice(ub),
-        )
-        .unwrap()
+        AxisBox::new(DVector::from_column_slice(lb), DVector::from_column_slice(ub)).unwrap()
     }
 
     #[test]
     fn swapped_bounds_name_the_index() {
-        let e =
-            AxisBox::new(DVector::from_vec(vec![1.0]), DVector::from_vec(vec![0.0])).unwrap_err();
-        assert_eq!(
-            e,
-            GeometryError::BoundsSwapped {
-                index: 0,
-                lb: 1.0,
-                ub: 0.0
-            }
-        );
+        let e = AxisBox::new(DVector::from_vec(vec![1.0]), DVector::from_vec(vec![0.0])).unwrap_err();
+        assert_eq!(e, GeometryError::BoundsSwapped { index: 0, lb: 1.0, ub: 0.0 });
         assert_eq!(e.to_string(), "lb[0]=1 > ub[0]=0");
     }
 
     #[test]
     fn nan_and_mismatch_are_rejected() {
-        let e = AxisBox::new(
-            DVector::from_vec(vec![0.0, f64::NAN]),
-            DVector::from_vec(vec![1.0, 1.0]),
-        );
-        assert!(matches!(
-            e,
-            Err(GeometryError::NonFinite {
-                what: "lb",
-                index: 1,
-                ..
-            })
-        ));
-        let e = AxisBox::new(
-            DVector::from_vec(vec![0.0]),
-            DVector::from_vec(vec![1.0, 1.0]),
-        );
-        assert_eq!(
-            e,
-            Err(GeometryError::DimensionMismatch {
-                expected: 1,
-                found: 2
-            })
-        );
+        let e = AxisBox::new(DVector::from_vec(vec![0.0, f64::NAN]), DVector::from_vec(vec![1.0, 1.0]));
+        assert!(matches!(e, Err(GeometryError::NonFinite { what: "lb", index: 1, .. })));
+        let e = AxisBox::new(DVector::from_vec(vec![0.0]), DVector::from_vec(vec![1.0, 1.0]));
+        assert_eq!(e, Err(GeometryError::DimensionMismatch { expected: 1, found: 2 }));
     }
 
     #[test]
@@ -180,14 +138,8 @@ mod tests {
     #[test]
     fn box_intersection_closed_form() {
         let a = bx(&[0.0, 0.0], &[1.0, 1.0]);
-        assert!(
-            a.intersects(&bx(&[1.0, 0.5], &[2.0, 2.0]), 0.0),
-            "shared face"
-        );
-        assert!(
-            !a.intersects(&bx(&[1.001, 0.5], &[2.0, 2.0]), 1e-6),
-            "gap 1e-3"
-        );
+        assert!(a.intersects(&bx(&[1.0, 0.5], &[2.0, 2.0]), 0.0), "shared face");
+        assert!(!a.intersects(&bx(&[1.001, 0.5], &[2.0, 2.0]), 1e-6), "gap 1e-3");
         assert!(a.intersects(&bx(&[0.5, 0.5], &[0.6, 0.6]), 0.0));
         let i = a.intersection(&bx(&[1.0, 0.5], &[2.0, 2.0])).unwrap();
         assert_eq!(i.lb[0], 1.0);

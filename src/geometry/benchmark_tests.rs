@@ -20,19 +20,11 @@ fn load(rel: &str) -> Option<Value> {
 }
 
 fn vec_of(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("array")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect()
+    v.as_array().expect("array").iter().map(|x| x.as_f64().expect("number")).collect()
 }
 
 fn points(v: &Value) -> Vec<DVector<f64>> {
-    v.as_array()
-        .expect("array")
-        .iter()
-        .map(|p| DVector::from_vec(vec_of(p)))
-        .collect()
+    v.as_array().expect("array").iter().map(|p| DVector::from_vec(vec_of(p))).collect()
 }
 
 fn hpoly(a: &Value, b: &Value) -> HPolytope {
@@ -45,23 +37,15 @@ fn hpoly(a: &Value, b: &Value) -> HPolytope {
 /// The 12 free regions of the 2-D benchmark as vertex lists.
 fn regions_2d() -> Option<Vec<VPolytope>> {
     let p = load("benchmarks/2d_gcs.json")?;
-    let main = p["subgraphs"]
-        .as_array()?
-        .iter()
-        .find(|s| s["name"] == "main")?;
+    let main = p["subgraphs"].as_array()?.iter().find(|s| s["name"] == "main")?;
     Some(
-        main["regions"]
-            .as_array()?
-            .iter()
-            .map(|r| VPolytope::new(points(&r["vertices"])).unwrap())
-            .collect(),
+        main["regions"].as_array()?.iter().map(|r| VPolytope::new(points(&r["vertices"])).unwrap()).collect(),
     )
 }
 
 #[test]
 fn hulls_of_2d_benchmark_match_drake() {
-    let (Some(regions), Some(anchor)) = (regions_2d(), load("anchors/drake_2d_benchmark.json"))
-    else {
+    let (Some(regions), Some(anchor)) = (regions_2d(), load("anchors/drake_2d_benchmark.json")) else {
         return;
     };
     let drake = anchor["free_regions"].as_array().unwrap();
@@ -70,29 +54,16 @@ fn hulls_of_2d_benchmark_match_drake() {
     for (k, (v, d)) in regions.iter().zip(drake).enumerate() {
         let ours = v.to_hpolytope().unwrap();
         let theirs = hpoly(&d["hrep"]["A"], &d["hrep"]["b"]).normalized();
-        assert_eq!(
-            ours.num_faces(),
-            theirs.num_faces(),
-            "region {k}: facet count"
-        );
+        assert_eq!(ours.num_faces(), theirs.num_faces(), "region {k}: facet count");
         for i in 0..ours.num_faces() {
             let found = (0..theirs.num_faces()).any(|j| {
-                (ours.a.row(i) - theirs.a.row(j)).amax() < 1e-9
-                    && (ours.b[i] - theirs.b[j]).abs() < 1e-9
+                (ours.a.row(i) - theirs.a.row(j)).amax() < 1e-9 && (ours.b[i] - theirs.b[j]).abs() < 1e-9
             });
-            assert!(
-                found,
-                "region {k}: our row {i} ({}, b = {}) is not Drake's",
-                ours.a.row(i),
-                ours.b[i]
-            );
+            assert!(found, "region {k}: our row {i} ({}, b = {}) is not Drake's", ours.a.row(i), ours.b[i]);
         }
         // Same sets: the vertices of each satisfy the other.
         for x in points(&d["vertices"]) {
-            assert!(
-                ours.contains(&x, 1e-9) && theirs.contains(&x, 1e-9),
-                "region {k}: vertex {x}"
-            );
+            assert!(ours.contains(&x, 1e-9) && theirs.contains(&x, 1e-9), "region {k}: vertex {x}");
         }
     }
 }
@@ -100,10 +71,8 @@ fn hulls_of_2d_benchmark_match_drake() {
 #[test]
 fn edges_of_2d_benchmark_match_drake() {
     let Some(regions) = regions_2d() else { return };
-    let sets: Vec<ConvexSet> = regions
-        .iter()
-        .map(|v| ConvexSet::HPolytope(v.to_hpolytope().unwrap()))
-        .collect();
+    let sets: Vec<ConvexSet> =
+        regions.iter().map(|v| ConvexSet::HPolytope(v.to_hpolytope().unwrap())).collect();
     let pairs = intersecting_pairs(&sets, 1e-6).unwrap();
     // Drake's AddRegions finds 28 directed edges among the 12 regions.
     assert_eq!(2 * pairs.len(), 28, "{pairs:?}");
@@ -128,19 +97,12 @@ fn edges_of_7d_boxes_match_drake() {
         .unwrap()
         .iter()
         .map(|b| {
-            AxisBox::new(
-                DVector::from_vec(vec_of(&b["lo"])),
-                DVector::from_vec(vec_of(&b["hi"])),
-            )
-            .unwrap()
+            AxisBox::new(DVector::from_vec(vec_of(&b["lo"])), DVector::from_vec(vec_of(&b["hi"]))).unwrap()
         })
         .collect();
     assert_eq!(boxes.len(), 20);
     let as_boxes: Vec<ConvexSet> = boxes.iter().cloned().map(ConvexSet::Box).collect();
-    let as_polys: Vec<ConvexSet> = boxes
-        .iter()
-        .map(|b| ConvexSet::HPolytope(b.to_hpolytope()))
-        .collect();
+    let as_polys: Vec<ConvexSet> = boxes.iter().map(|b| ConvexSet::HPolytope(b.to_hpolytope())).collect();
     let p1 = intersecting_pairs(&as_boxes, 1e-6).unwrap();
     let p2 = intersecting_pairs(&as_polys, 1e-6).unwrap();
     assert_eq!(2 * p1.len(), 110);
@@ -152,22 +114,14 @@ fn iiwa_regions_are_bounded_and_nonempty() {
     let Some(p) = load("benchmarks/iiwa_tour_gcs.json") else {
         return;
     };
-    for (k, r) in p["subgraphs"][1]["regions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .enumerate()
-    {
+    for (k, r) in p["subgraphs"][1]["regions"].as_array().unwrap().iter().enumerate() {
         let h = hpoly(&r["A"], &r["b"]);
         assert_eq!(h.dim(), 7);
         let (c, radius) = h.chebyshev_center().unwrap().expect("nonempty");
         assert!(radius > 0.0 && h.contains(&c, 1e-9), "region {k}");
         assert!(h.is_bounded().unwrap(), "region {k}");
         let (lb, ub) = h.bounding_box().unwrap();
-        assert!(
-            AxisBox::new(lb, ub).unwrap().contains(&c, 1e-9),
-            "region {k}"
-        );
+        assert!(AxisBox::new(lb, ub).unwrap().contains(&c, 1e-9), "region {k}");
     }
 }
 
@@ -208,18 +162,11 @@ fn iiwa_intersection_timing() {
     );
     let t0 = Instant::now();
     let pairs = intersecting_pairs(&sets, 1e-6).unwrap();
-    println!(
-        "intersecting_pairs(): {} pairs in {:.1} ms",
-        pairs.len(),
-        1e3 * t0.elapsed().as_secs_f64()
-    );
+    println!("intersecting_pairs(): {} pairs in {:.1} ms", pairs.len(), 1e3 * t0.elapsed().as_secs_f64());
     let h = sets[0].to_hpolytope();
     let t0 = Instant::now();
     let e = estimate_extent(&h, 10, 0).unwrap();
-    println!(
-        "estimate_extent(region 0, 10 samples) = {e:.4} in {:.1} ms",
-        1e3 * t0.elapsed().as_secs_f64()
-    );
+    println!("estimate_extent(region 0, 10 samples) = {e:.4} in {:.1} ms", 1e3 * t0.elapsed().as_secs_f64());
     let t0 = Instant::now();
     let r = h.remove_redundant(1e-9).unwrap();
     println!(

@@ -114,11 +114,7 @@ mod tests {
 
     #[test]
     fn variants_agree_with_their_hpolytopes() {
-        let b = AxisBox::new(
-            DVector::from_vec(vec![0.0, 0.0]),
-            DVector::from_vec(vec![2.0, 1.0]),
-        )
-        .unwrap();
+        let b = AxisBox::new(DVector::from_vec(vec![0.0, 0.0]), DVector::from_vec(vec![2.0, 1.0])).unwrap();
         let sets = [
             ConvexSet::point(DVector::from_vec(vec![0.5, 0.5])).unwrap(),
             ConvexSet::from(b.clone()),
@@ -142,24 +138,13 @@ mod tests {
 
     #[test]
     fn malformed_literals_do_not_panic() {
-        let b = AxisBox {
-            lb: DVector::from_vec(vec![0.0, 0.0]),
-            ub: DVector::from_vec(vec![1.0]),
-        };
+        let b = AxisBox { lb: DVector::from_vec(vec![0.0, 0.0]), ub: DVector::from_vec(vec![1.0]) };
         let x = DVector::from_vec(vec![0.5, 0.5]);
         assert!(!b.contains(&x, 0.0));
-        let _ = (
-            b.center(),
-            b.half_widths(),
-            b.to_hpolytope(),
-            b.intersects(&b, 0.0),
-        );
+        let _ = (b.center(), b.half_widths(), b.to_hpolytope(), b.intersects(&b, 0.0));
         let s = ConvexSet::Box(b);
         assert!(s.validate().is_err() && s.chebyshev_center().is_err() && s.is_empty().is_err());
-        let h = HPolytope {
-            a: DMatrix::identity(2, 2),
-            b: DVector::from_vec(vec![1.0]),
-        };
+        let h = HPolytope { a: DMatrix::identity(2, 2), b: DVector::from_vec(vec![1.0]) };
         assert!(!h.contains(&x, 0.0));
         let _ = h.normalized();
         assert!(h.chebyshev_center().is_err() && h.is_bounded().is_err());

@@ -38,16 +38,11 @@ pub fn estimate_extent(set: &HPolytope, samples: usize, seed: u64) -> Result<f64
         match s.status {
             ConicStatus::Solved => {}
             ConicStatus::Unbounded => {
-                return Err(GeometryError::Unbounded {
-                    what: "along a sampled direction".into(),
-                })
+                return Err(GeometryError::Unbounded { what: "along a sampled direction".into() })
             }
             _ => return Err(lp::failure("the extent estimate", &s)),
         }
-        let d = (0..n)
-            .map(|k| (s.x[x1 + k] - s.x[x2 + k]).powi(2))
-            .sum::<f64>()
-            .sqrt();
+        let d = (0..n).map(|k| (s.x[x1 + k] - s.x[x2 + k]).powi(2)).sum::<f64>().sqrt();
         best = best.max(d);
     }
     Ok(best)
@@ -114,28 +109,17 @@ mod tests {
         let xs: Vec<f64> = (0..20000).map(|_| n.sample(&mut rng)).collect();
         let mean = xs.iter().sum::<f64>() / xs.len() as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
-        assert!(
-            mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
-            "{mean} {var}"
-        );
+        assert!(mean.abs() < 0.03 && (var - 1.0).abs() < 0.05, "{mean} {var}");
     }
 
     #[test]
     fn empty_and_unbounded_are_errors() {
-        let half = HPolytope::new(
-            DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
-            DVector::from_vec(vec![1.0]),
-        )
-        .unwrap();
-        assert!(matches!(
-            estimate_extent(&half, 2, 0),
-            Err(GeometryError::Unbounded { .. })
-        ));
-        let empty = HPolytope::new(
-            DMatrix::from_row_slice(2, 1, &[1.0, -1.0]),
-            DVector::from_vec(vec![0.0, -1.0]),
-        )
-        .unwrap();
+        let half =
+            HPolytope::new(DMatrix::from_row_slice(1, 2, &[1.0, 0.0]), DVector::from_vec(vec![1.0])).unwrap();
+        assert!(matches!(estimate_extent(&half, 2, 0), Err(GeometryError::Unbounded { .. })));
+        let empty =
+            HPolytope::new(DMatrix::from_row_slice(2, 1, &[1.0, -1.0]), DVector::from_vec(vec![0.0, -1.0]))
+                .unwrap();
         assert_eq!(estimate_extent(&empty, 2, 0), Err(GeometryError::Empty));
     }
 }

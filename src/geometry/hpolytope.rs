@@ -41,10 +41,7 @@ impl HPolytope {
     /// entry per row, at least one column, every entry finite.
     pub fn validate(&self) -> Result<(), GeometryError> {
         if self.b.len() != self.a.nrows() {
-            return Err(GeometryError::DimensionMismatch {
-                expected: self.a.nrows(),
-                found: self.b.len(),
-            });
+            return Err(GeometryError::DimensionMismatch { expected: self.a.nrows(), found: self.b.len() });
         }
         if self.a.ncols() == 0 {
             return Err(GeometryError::ZeroDimension);
@@ -53,12 +50,7 @@ impl HPolytope {
             for i in 0..self.a.nrows() {
                 let v = self.a[(i, j)];
                 if !v.is_finite() {
-                    return Err(GeometryError::NonFiniteEntry {
-                        what: "A",
-                        row: i,
-                        col: j,
-                        value: v,
-                    });
+                    return Err(GeometryError::NonFiniteEntry { what: "A", row: i, col: j, value: v });
                 }
             }
         }
@@ -82,10 +74,7 @@ impl HPolytope {
 
     /// The polytope made of the given rows (valid indices), in that order.
     pub(crate) fn select_rows(&self, rows: &[usize]) -> HPolytope {
-        HPolytope {
-            a: self.a.select_rows(rows),
-            b: self.b.select_rows(rows),
-        }
+        HPolytope { a: self.a.select_rows(rows), b: self.b.select_rows(rows) }
     }
 
     /// True if `a_i·x ≤ b_i + tol·‖a_i‖` for every row, i.e. `x` is within distance `tol` of
@@ -93,9 +82,8 @@ impl HPolytope {
     pub fn contains(&self, x: &DVector<f64>, tol: f64) -> bool {
         x.len() == self.dim()
             && self.b.len() == self.num_faces()
-            && (0..self.num_faces()).all(|i| {
-                lp::row_dot(&self.a, i, x.as_slice()) <= self.b[i] + tol * lp::row_norm(&self.a, i)
-            })
+            && (0..self.num_faces())
+                .all(|i| lp::row_dot(&self.a, i, x.as_slice()) <= self.b[i] + tol * lp::row_norm(&self.a, i))
     }
 
     /// The same set with every nonzero row scaled to unit Euclidean norm.
@@ -116,10 +104,7 @@ impl HPolytope {
         self.validate()?;
         other.validate()?;
         if self.dim() != other.dim() {
-            return Err(GeometryError::DimensionMismatch {
-                expected: self.dim(),
-                found: other.dim(),
-            });
+            return Err(GeometryError::DimensionMismatch { expected: self.dim(), found: other.dim() });
         }
         let (m1, m2, n) = (self.num_faces(), other.num_faces(), self.dim());
         let mut a = DMatrix::zeros(m1 + m2, n);
@@ -170,10 +155,7 @@ impl HPolytope {
         if depth > LP_TOL * self.lp_scale() {
             return Ok(None);
         }
-        Ok(Some((
-            DVector::from_column_slice(&s.x[x..x + n]),
-            (-depth).max(0.0),
-        )))
+        Ok(Some((DVector::from_column_slice(&s.x[x..x + n]), (-depth).max(0.0))))
     }
 
     /// True if no point satisfies every row (to the LP accuracy, `1e-7·scale`; one LP).
@@ -195,11 +177,7 @@ impl HPolytope {
             let mut buf = Vec::with_capacity(m);
             for j in 0..n {
                 buf.clear();
-                buf.extend(
-                    (0..m)
-                        .filter(|&i| unit.a[(i, j)] != 0.0)
-                        .map(|i| (y + i, unit.a[(i, j)])),
-                );
+                buf.extend((0..m).filter(|&i| unit.a[(i, j)] != 0.0).map(|i| (y + i, unit.a[(i, j)])));
                 p.add_eq(&buf, 0.0);
             }
             for i in 0..m {
@@ -224,14 +202,10 @@ impl HPolytope {
         let (lb, ub) = self.axis_extents()?;
         for k in 0..self.dim() {
             if !lb[k].is_finite() {
-                return Err(GeometryError::Unbounded {
-                    what: format!("below along axis {k}"),
-                });
+                return Err(GeometryError::Unbounded { what: format!("below along axis {k}") });
             }
             if !ub[k].is_finite() {
-                return Err(GeometryError::Unbounded {
-                    what: format!("above along axis {k}"),
-                });
+                return Err(GeometryError::Unbounded { what: format!("above along axis {k}") });
             }
         }
         Ok((lb, ub))
@@ -293,8 +267,7 @@ mod tests {
 
     fn poly(rows: &[&[f64]], b: &[f64]) -> HPolytope {
         let n = rows[0].len();
-        let a =
-            DMatrix::from_row_iterator(rows.len(), n, rows.iter().flat_map(|r| r.iter().copied()));
+        let a = DMatrix::from_row_iterator(rows.len(), n, rows.iter().flat_map(|r| r.iter().copied()));
         HPolytope::new(a, DVector::from_column_slice(b)).unwrap()
     }
 
@@ -307,31 +280,10 @@ mod tests {
     fn validation_names_the_value() {
         let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, f64::NAN, 1.0]);
         let e = HPolytope::new(a, DVector::from_vec(vec![1.0, 1.0])).unwrap_err();
-        assert!(
-            matches!(
-                e,
-                GeometryError::NonFiniteEntry {
-                    what: "A",
-                    row: 1,
-                    col: 0,
-                    ..
-                }
-            ),
-            "{e}"
-        );
+        assert!(matches!(e, GeometryError::NonFiniteEntry { what: "A", row: 1, col: 0, .. }), "{e}");
         let e = HPolytope::new(DMatrix::identity(2, 2), DVector::from_vec(vec![1.0])).unwrap_err();
-        assert_eq!(
-            e,
-            GeometryError::DimensionMismatch {
-                expected: 2,
-                found: 1
-            }
-        );
-        let e = HPolytope::new(
-            DMatrix::identity(1, 1),
-            DVector::from_vec(vec![f64::INFINITY]),
-        )
-        .unwrap_err();
+        assert_eq!(e, GeometryError::DimensionMismatch { expected: 2, found: 1 });
+        let e = HPolytope::new(DMatrix::identity(1, 1), DVector::from_vec(vec![f64::INFINITY])).unwrap_err();
         assert_eq!(e.to_string(), "b[0] = inf is not finite");
     }
 
@@ -347,11 +299,8 @@ mod tests {
 
     #[test]
     fn chebyshev_box_and_triangle() {
-        let b = HPolytope::from_box(
-            DVector::from_vec(vec![0.0, 0.0]),
-            DVector::from_vec(vec![4.0, 1.0]),
-        )
-        .unwrap();
+        let b = HPolytope::from_box(DVector::from_vec(vec![0.0, 0.0]), DVector::from_vec(vec![4.0, 1.0]))
+            .unwrap();
         let (c, r) = b.chebyshev_center().unwrap().unwrap();
         assert!((r - 0.5).abs() < 1e-6, "{r}");
         assert!((c[1] - 0.5).abs() < 1e-6 && c[0] > 0.5 - 1e-6 && c[0] < 3.5 + 1e-6);
@@ -374,20 +323,14 @@ mod tests {
         let half = poly(&[&[1.0, 1.0]], &[1.0]);
         let (_, r) = half.chebyshev_center().unwrap().unwrap();
         assert!((r - CHEBYSHEV_RADIUS_CAP).abs() < 1.0, "{r}");
-        let cone = poly(
-            &[&[-1.0, 0.0], &[0.0, -1.0], &[-1.0, -1.0]],
-            &[0.0, 0.0, 0.0],
-        );
+        let cone = poly(&[&[-1.0, 0.0], &[0.0, -1.0], &[-1.0, -1.0]], &[0.0, 0.0, 0.0]);
         assert!(!cone.is_bounded().unwrap());
         let empty = poly(&[&[1.0, 0.0], &[-1.0, 0.0]], &[0.0, -1e-3]);
         assert!(empty.is_empty().unwrap());
         assert!(empty.chebyshev_center().unwrap().is_none());
         assert!(empty.is_bounded().unwrap());
         // A segment (equalities as two inequalities) is nonempty with radius 0.
-        let seg = poly(
-            &[&[0.0, 1.0], &[0.0, -1.0], &[1.0, 0.0], &[-1.0, 0.0]],
-            &[0.5, -0.5, 1.0, 0.0],
-        );
+        let seg = poly(&[&[0.0, 1.0], &[0.0, -1.0], &[1.0, 0.0], &[-1.0, 0.0]], &[0.5, -0.5, 1.0, 0.0]);
         let (c, r) = seg.chebyshev_center().unwrap().unwrap();
         assert!(r.abs() < 1e-6 && (c[1] - 0.5).abs() < 1e-6);
         assert!(seg.is_bounded().unwrap());
@@ -402,10 +345,7 @@ mod tests {
         assert!(!all.is_bounded().unwrap());
         let (_, r) = all.chebyshev_center().unwrap().unwrap();
         assert!((r - CHEBYSHEV_RADIUS_CAP).abs() < 1.0);
-        assert!(matches!(
-            all.bounding_box(),
-            Err(GeometryError::Unbounded { .. })
-        ));
+        assert!(matches!(all.bounding_box(), Err(GeometryError::Unbounded { .. })));
         let e = HPolytope::new(DMatrix::zeros(0, 0), DVector::zeros(0)).unwrap_err();
         assert_eq!(e, GeometryError::ZeroDimension);
     }
@@ -422,10 +362,7 @@ mod tests {
         let i = triangle().intersection(&slab).unwrap();
         assert_eq!(i.num_faces(), 5);
         let other = HPolytope::from_box(DVector::zeros(3), DVector::from_element(3, 1.0)).unwrap();
-        assert!(matches!(
-            triangle().intersection(&other),
-            Err(GeometryError::DimensionMismatch { .. })
-        ));
+        assert!(matches!(triangle().intersection(&other), Err(GeometryError::DimensionMismatch { .. })));
     }
 
     #[test]

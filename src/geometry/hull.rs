@@ -11,11 +11,7 @@ use std::cmp::Ordering;
 /// Outward unit facet normals of the hull of `pts` (`d` coordinates per point), repeats
 /// (within `1e-9`) removed. `eps` is the distance below which a point counts as lying on
 /// a facet. The points must span `R^d` affinely.
-pub(crate) fn facet_normals(
-    pts: &[f64],
-    d: usize,
-    eps: f64,
-) -> Result<Vec<Vec<f64>>, GeometryError> {
+pub(crate) fn facet_normals(pts: &[f64], d: usize, eps: f64) -> Result<Vec<Vec<f64>>, GeometryError> {
     let mut normals = match d {
         0 => return Err(GeometryError::ZeroDimension),
         1 => vec![vec![1.0], vec![-1.0]],
@@ -33,9 +29,7 @@ fn monotone_chain(pts: &[f64], eps: f64) -> Result<Vec<Vec<f64>>, GeometryError>
     p.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     p.dedup();
     if p.len() < 3 {
-        return Err(GeometryError::Hull {
-            detail: format!("{} distinct points span no polygon", p.len()),
-        });
+        return Err(GeometryError::Hull { detail: format!("{} distinct points span no polygon", p.len()) });
     }
     // Pops `a` when it is not at least `eps` to the left of the line from `o` to `b`.
     let turns_left = |o: &[f64; 2], a: &[f64; 2], b: &[f64; 2]| {
@@ -59,9 +53,7 @@ fn monotone_chain(pts: &[f64], eps: f64) -> Result<Vec<Vec<f64>>, GeometryError>
     }
     h.pop(); // the first point again
     if h.len() < 3 {
-        return Err(GeometryError::Hull {
-            detail: "the points are collinear within tolerance".into(),
-        });
+        return Err(GeometryError::Hull { detail: "the points are collinear within tolerance".into() });
     }
     let mut normals = Vec::with_capacity(h.len());
     for i in 0..h.len() {
@@ -92,24 +84,17 @@ mod tests {
 
     #[test]
     fn square_with_interior_and_duplicates() {
-        let pts = [
-            0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0, 0.5, 0.5, 1.0, 1.0, 0.0, 0.0, 0.5, 0.0,
-        ];
+        let pts = [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0, 0.5, 0.5, 1.0, 1.0, 0.0, 0.0, 0.5, 0.0];
         let n = facet_normals(&pts, 2, 1e-12).unwrap();
         assert_eq!(n.len(), 4, "{n:?}");
         for v in &n {
-            assert!(
-                v.iter().filter(|x| **x == 0.0).count() == 1 && v.iter().any(|x| x.abs() == 1.0)
-            );
+            assert!(v.iter().filter(|x| **x == 0.0).count() == 1 && v.iter().any(|x| x.abs() == 1.0));
         }
     }
 
     #[test]
     fn collinear_polygon_is_an_error() {
         let pts = [0.0, 0.0, 1.0, 1.0, 2.0, 2.0];
-        assert!(matches!(
-            facet_normals(&pts, 2, 1e-12),
-            Err(GeometryError::Hull { .. })
-        ));
+        assert!(matches!(facet_normals(&pts, 2, 1e-12), Err(GeometryError::Hull { .. })));
     }
 }

@@ -39,11 +39,7 @@ struct Hull<'a> {
 
 /// Outward unit normals of the facets of the hull of `pts` (`d ≥ 3` coordinates each),
 /// coplanar neighbours merged.
-pub(crate) fn facet_normals(
-    pts: &[f64],
-    d: usize,
-    eps: f64,
-) -> Result<Vec<Vec<f64>>, GeometryError> {
+pub(crate) fn facet_normals(pts: &[f64], d: usize, eps: f64) -> Result<Vec<Vec<f64>>, GeometryError> {
     let count = pts.len() / d;
     let simplex = initial_simplex(pts, d, eps)?;
     let mut inner = vec![0.0; d];
@@ -52,22 +48,10 @@ pub(crate) fn facet_normals(
             *c += x / (d + 1) as f64;
         }
     }
-    let mut h = Hull {
-        pts,
-        d,
-        eps,
-        inner,
-        facets: Vec::new(),
-        ridges: HashMap::new(),
-        alive: 0,
-    };
+    let mut h = Hull { pts, d, eps, inner, facets: Vec::new(), ridges: HashMap::new(), alive: 0 };
     for k in 0..=d {
-        let mut verts: Vec<usize> = simplex
-            .iter()
-            .enumerate()
-            .filter(|&(j, _)| j != k)
-            .map(|(_, &v)| v)
-            .collect();
+        let mut verts: Vec<usize> =
+            simplex.iter().enumerate().filter(|&(j, _)| j != k).map(|(_, &v)| v).collect();
         verts.sort_unstable();
         h.add_facet(verts)?;
     }
@@ -104,10 +88,7 @@ fn initial_simplex(pts: &[f64], d: usize, eps: f64) -> Result<Vec<usize>, Geomet
                 .find(|o| o.is_ne())
                 .unwrap_or(std::cmp::Ordering::Equal)
         })
-        .ok_or_else(|| GeometryError::TooFewVertices {
-            needed: d + 1,
-            found: 0,
-        })?;
+        .ok_or_else(|| GeometryError::TooFewVertices { needed: d + 1, found: 0 })?;
     let mut chosen = vec![first];
     let mut basis: Vec<Vec<f64>> = Vec::with_capacity(d);
     let mut r = vec![0.0; d];
@@ -150,12 +131,7 @@ impl Hull<'_> {
     /// Signed distance of point `i` above facet `f`.
     fn dist(&self, f: usize, i: usize) -> f64 {
         let fct = &self.facets[f];
-        fct.normal
-            .iter()
-            .zip(self.point(i))
-            .map(|(a, b)| a * b)
-            .sum::<f64>()
-            - fct.offset
+        fct.normal.iter().zip(self.point(i)).map(|(a, b)| a * b).sum::<f64>() - fct.offset
     }
 
     /// Unit normal (by cofactors, exact for axis-aligned facets) and offset of the
@@ -175,9 +151,7 @@ impl Hull<'_> {
         }
         let norm = normal.iter().map(|x| x * x).sum::<f64>().sqrt();
         if !(norm > 0.0 && norm.is_finite()) {
-            return Err(GeometryError::Hull {
-                detail: format!("degenerate facet through points {verts:?}"),
-            });
+            return Err(GeometryError::Hull { detail: format!("degenerate facet through points {verts:?}") });
         }
         normal.iter_mut().for_each(|x| *x /= norm);
         let mut offset: f64 = normal.iter().zip(q0).map(|(a, b)| a * b).sum();
@@ -190,41 +164,24 @@ impl Hull<'_> {
     }
 
     fn ridge(verts: &[usize], skip: usize) -> Vec<usize> {
-        verts
-            .iter()
-            .enumerate()
-            .filter(|&(j, _)| j != skip)
-            .map(|(_, &v)| v)
-            .collect()
+        verts.iter().enumerate().filter(|&(j, _)| j != skip).map(|(_, &v)| v).collect()
     }
 
     fn add_facet(&mut self, verts: Vec<usize>) -> Result<usize, GeometryError> {
         let (normal, offset) = self.hyperplane(&verts)?;
         let id = self.facets.len();
         for k in 0..self.d {
-            let slots = self
-                .ridges
-                .entry(Self::ridge(&verts, k))
-                .or_insert([NONE, NONE]);
+            let slots = self.ridges.entry(Self::ridge(&verts, k)).or_insert([NONE, NONE]);
             match slots.iter().position(|&s| s == NONE) {
                 Some(s) => slots[s] = id,
                 None => {
                     return Err(GeometryError::Hull {
-                        detail: format!(
-                            "ridge {:?} has more than two facets",
-                            Self::ridge(&verts, k)
-                        ),
+                        detail: format!("ridge {:?} has more than two facets", Self::ridge(&verts, k)),
                     })
                 }
             }
         }
-        self.facets.push(Facet {
-            verts,
-            normal,
-            offset,
-            outside: Vec::new(),
-            alive: true,
-        });
+        self.facets.push(Facet { verts, normal, offset, outside: Vec::new(), alive: true });
         self.alive += 1;
         Ok(id)
     }
@@ -233,10 +190,7 @@ impl Hull<'_> {
         for k in 0..self.d {
             let key = Self::ridge(&self.facets[f].verts, k);
             if let Some(slots) = self.ridges.get_mut(&key) {
-                slots
-                    .iter_mut()
-                    .filter(|s| **s == f)
-                    .for_each(|s| *s = NONE);
+                slots.iter_mut().filter(|s| **s == f).for_each(|s| *s = NONE);
                 if slots == &[NONE, NONE] {
                     self.ridges.remove(&key);
                 }
@@ -289,9 +243,7 @@ impl Hull<'_> {
                     None => NONE,
                 };
                 if nb == NONE {
-                    return Err(GeometryError::Hull {
-                        detail: format!("ridge {key:?} lost a facet"),
-                    });
+                    return Err(GeometryError::Hull { detail: format!("ridge {key:?} lost a facet") });
                 }
                 match mark.get(&nb) {
                     Some(true) => {}
@@ -327,9 +279,7 @@ impl Hull<'_> {
     fn check_closed(&self) -> Result<(), GeometryError> {
         for (key, s) in &self.ridges {
             if s.iter().any(|&f| f == NONE || !self.facets[f].alive) {
-                return Err(GeometryError::Hull {
-                    detail: format!("ridge {key:?} is open"),
-                });
+                return Err(GeometryError::Hull { detail: format!("ridge {key:?} is open") });
             }
         }
         Ok(())

@@ -9,10 +9,7 @@ pub(crate) const LP_TOL: f64 = 1e-7;
 
 /// Euclidean norm of row `i` of `a`.
 pub(crate) fn row_norm(a: &DMatrix<f64>, i: usize) -> f64 {
-    (0..a.ncols())
-        .map(|j| a[(i, j)] * a[(i, j)])
-        .sum::<f64>()
-        .sqrt()
+    (0..a.ncols()).map(|j| a[(i, j)] * a[(i, j)]).sum::<f64>().sqrt()
 }
 
 /// `a_i · x`, without allocating.
@@ -33,11 +30,7 @@ pub(crate) fn add_rows(
 ) {
     for i in 0..a.nrows() {
         buf.clear();
-        buf.extend(
-            (0..a.ncols())
-                .filter(|&j| a[(i, j)] != 0.0)
-                .map(|j| (x0 + j, a[(i, j)])),
-        );
+        buf.extend((0..a.ncols()).filter(|&j| a[(i, j)] != 0.0).map(|j| (x0 + j, a[(i, j)])));
         if buf.is_empty() {
             continue;
         }
@@ -62,9 +55,7 @@ pub(crate) fn solve(p: &ConicProgram) -> ConicSolution {
 pub(crate) fn failure(what: &'static str, s: &ConicSolution) -> GeometryError {
     match s.status {
         ConicStatus::Infeasible => GeometryError::Empty,
-        ConicStatus::Unbounded => GeometryError::Unbounded {
-            what: format!("(in the LP for {what})"),
-        },
+        ConicStatus::Unbounded => GeometryError::Unbounded { what: format!("(in the LP for {what})") },
         _ => GeometryError::Solver {
             what,
             detail: format!("status {} after {} iterations", s.raw_status, s.iterations),

@@ -21,10 +21,7 @@ struct Summary {
 /// rejected without an LP, and pairs where the center or a box-extreme point of one lies
 /// in the other are accepted without one. The remaining pairs get the intersection LP (in parallel). Empty sets
 /// intersect nothing.
-pub fn intersecting_pairs(
-    sets: &[ConvexSet],
-    tol: f64,
-) -> Result<Vec<(usize, usize)>, GeometryError> {
+pub fn intersecting_pairs(sets: &[ConvexSet], tol: f64) -> Result<Vec<(usize, usize)>, GeometryError> {
     check_tol(tol)?;
     let Some(first) = sets.first() else {
         return Ok(Vec::new());
@@ -33,28 +30,20 @@ pub fn intersecting_pairs(
     for s in sets {
         s.validate()?;
         if s.dim() != n {
-            return Err(GeometryError::DimensionMismatch {
-                expected: n,
-                found: s.dim(),
-            });
+            return Err(GeometryError::DimensionMismatch { expected: n, found: s.dim() });
         }
     }
     // Precomputing pays when each set meets more other sets than it costs LPs.
     let precompute = sets.len() > 2 * (2 * n + 1) + 1;
-    let summaries: Vec<Option<Summary>> = sets
-        .par_iter()
-        .map(|s| summarize(s, precompute, tol))
-        .collect::<Result<_, _>>()?;
+    let summaries: Vec<Option<Summary>> =
+        sets.par_iter().map(|s| summarize(s, precompute, tol)).collect::<Result<_, _>>()?;
     let mut candidates = Vec::new();
     for i in 0..sets.len() {
         let Some(si) = &summaries[i] else { continue };
         for (j, sj) in summaries.iter().enumerate().skip(i + 1) {
             let Some(sj) = sj else { continue };
             let boxes_meet = (0..n).all(|k| si.lo[k] <= sj.hi[k] && sj.lo[k] <= si.hi[k]);
-            if boxes_meet
-                && !facet_beyond_box(&sets[i], sj, tol)
-                && !facet_beyond_box(&sets[j], si, tol)
-            {
+            if boxes_meet && !facet_beyond_box(&sets[i], sj, tol) && !facet_beyond_box(&sets[j], si, tol) {
                 candidates.push((i, j));
             }
         }
@@ -73,12 +62,7 @@ pub fn intersecting_pairs(
             }
         })
         .collect::<Result<_, _>>()?;
-    Ok(candidates
-        .into_iter()
-        .zip(verdicts)
-        .filter(|(_, v)| *v)
-        .map(|(p, _)| p)
-        .collect())
+    Ok(candidates.into_iter().zip(verdicts).filter(|(_, v)| *v).map(|(p, _)| p).collect())
 }
 
 /// True if `set` is a polyhedron with a facet that has the whole (grown) outer box of
@@ -94,16 +78,12 @@ fn facet_beyond_box(set: &ConvexSet, other: &Summary, tol: f64) -> bool {
 /// else an infinite box and no point); `None` if it is known to be empty.
 fn summarize(s: &ConvexSet, precompute: bool, tol: f64) -> Result<Option<Summary>, GeometryError> {
     Ok(match s {
-        ConvexSet::Point(p) => Some(Summary {
-            lo: p.add_scalar(-tol),
-            hi: p.add_scalar(tol),
-            inner: vec![p.clone()],
-        }),
-        ConvexSet::Box(b) => Some(Summary {
-            lo: b.lb.add_scalar(-tol),
-            hi: b.ub.add_scalar(tol),
-            inner: vec![b.center()],
-        }),
+        ConvexSet::Point(p) => {
+            Some(Summary { lo: p.add_scalar(-tol), hi: p.add_scalar(tol), inner: vec![p.clone()] })
+        }
+        ConvexSet::Box(b) => {
+            Some(Summary { lo: b.lb.add_scalar(-tol), hi: b.ub.add_scalar(tol), inner: vec![b.center()] })
+        }
         ConvexSet::HPolytope(h) if !precompute => {
             let n = h.dim();
             Some(Summary {
@@ -119,11 +99,7 @@ fn summarize(s: &ConvexSet, precompute: bool, tol: f64) -> Result<Option<Summary
                 let (lo, hi, mut inner) = h.axis_extremes()?;
                 inner.insert(0, center);
                 let margin = tol + LP_TOL * h.lp_scale();
-                Some(Summary {
-                    lo: lo.add_scalar(-margin),
-                    hi: hi.add_scalar(margin),
-                    inner,
-                })
+                Some(Summary { lo: lo.add_scalar(-margin), hi: hi.add_scalar(margin), inner })
             }
         },
     })

@@ -32,10 +32,7 @@ pub fn intersects_all(sets: &[&ConvexSet], tol: f64) -> Result<bool, GeometryErr
     for s in sets {
         s.validate()?;
         if s.dim() != n {
-            return Err(GeometryError::DimensionMismatch {
-                expected: n,
-                found: s.dim(),
-            });
+            return Err(GeometryError::DimensionMismatch { expected: n, found: s.dim() });
         }
     }
     if let Some(p) = sets.iter().find_map(|s| match s {
@@ -93,12 +90,7 @@ pub fn intersects_all(sets: &[&ConvexSet], tol: f64) -> Result<bool, GeometryErr
 }
 
 /// True if some row of `h` has the whole box `[lo, hi]` more than `tol` beyond it.
-pub(crate) fn separated_from_box(
-    h: &HPolytope,
-    lo: &DVector<f64>,
-    hi: &DVector<f64>,
-    tol: f64,
-) -> bool {
+pub(crate) fn separated_from_box(h: &HPolytope, lo: &DVector<f64>, hi: &DVector<f64>, tol: f64) -> bool {
     (0..h.num_faces()).any(|i| {
         let mut min = 0.0;
         for k in 0..h.dim() {
@@ -144,31 +136,19 @@ mod tests {
     use nalgebra::DMatrix;
 
     fn bx(lb: &[f64], ub: &[f64]) -> ConvexSet {
-        ConvexSet::Box(
-            AxisBox::new(
-                DVector::from_column_slice(lb),
-                DVector::from_column_slice(ub),
-            )
-            .unwrap(),
-        )
+        ConvexSet::Box(AxisBox::new(DVector::from_column_slice(lb), DVector::from_column_slice(ub)).unwrap())
     }
 
     fn hbox(lb: &[f64], ub: &[f64]) -> ConvexSet {
         ConvexSet::HPolytope(
-            HPolytope::from_box(
-                DVector::from_column_slice(lb),
-                DVector::from_column_slice(ub),
-            )
-            .unwrap(),
+            HPolytope::from_box(DVector::from_column_slice(lb), DVector::from_column_slice(ub)).unwrap(),
         )
     }
 
     fn triangle(shift: f64) -> ConvexSet {
         // x ≥ shift, y ≥ 0, x + y ≤ 1 + shift
         let a = DMatrix::from_row_slice(3, 2, &[-1.0, 0.0, 0.0, -1.0, 1.0, 1.0]);
-        ConvexSet::HPolytope(
-            HPolytope::new(a, DVector::from_vec(vec![-shift, 0.0, 1.0 + shift])).unwrap(),
-        )
+        ConvexSet::HPolytope(HPolytope::new(a, DVector::from_vec(vec![-shift, 0.0, 1.0 + shift])).unwrap())
     }
 
     fn pt(x: &[f64]) -> ConvexSet {
@@ -180,26 +160,11 @@ mod tests {
         let tol = 1e-6;
         for make in [bx, hbox] {
             let a = make(&[0.0, 0.0], &[1.0, 1.0]);
-            assert!(
-                intersects(&a, &make(&[1.0, 0.2], &[2.0, 0.8]), tol).unwrap(),
-                "shared face"
-            );
-            assert!(
-                intersects(&a, &make(&[1.0, 1.0], &[2.0, 2.0]), tol).unwrap(),
-                "shared corner"
-            );
-            assert!(
-                intersects(&a, &make(&[0.5, 0.5], &[2.0, 2.0]), tol).unwrap(),
-                "overlap"
-            );
-            assert!(
-                !intersects(&a, &make(&[1.001, 0.0], &[2.0, 1.0]), tol).unwrap(),
-                "gap 1e-3"
-            );
-            assert!(
-                !intersects(&a, &make(&[1.001, 1.001], &[2.0, 2.0]), tol).unwrap(),
-                "diagonal gap"
-            );
+            assert!(intersects(&a, &make(&[1.0, 0.2], &[2.0, 0.8]), tol).unwrap(), "shared face");
+            assert!(intersects(&a, &make(&[1.0, 1.0], &[2.0, 2.0]), tol).unwrap(), "shared corner");
+            assert!(intersects(&a, &make(&[0.5, 0.5], &[2.0, 2.0]), tol).unwrap(), "overlap");
+            assert!(!intersects(&a, &make(&[1.001, 0.0], &[2.0, 1.0]), tol).unwrap(), "gap 1e-3");
+            assert!(!intersects(&a, &make(&[1.001, 1.001], &[2.0, 2.0]), tol).unwrap(), "diagonal gap");
         }
         // Mixed box / polytope.
         let a = bx(&[0.0, 0.0], &[1.0, 1.0]);
@@ -212,10 +177,7 @@ mod tests {
         let tol = 1e-6;
         let t0 = triangle(0.0);
         assert!(intersects(&t0, &triangle(0.5), tol).unwrap());
-        assert!(
-            intersects(&t0, &triangle(1.0), tol).unwrap(),
-            "touch at a vertex"
-        );
+        assert!(intersects(&t0, &triangle(1.0), tol).unwrap(), "touch at a vertex");
         assert!(!intersects(&t0, &triangle(1.001), tol).unwrap());
         // The hypotenuse x + y = 1 touched by a box corner, then missed by 1e-3.
         assert!(intersects(&t0, &hbox(&[0.5, 0.5], &[1.0, 1.0]), tol).unwrap());
@@ -247,33 +209,15 @@ mod tests {
     fn errors() {
         let a = bx(&[0.0, 0.0], &[1.0, 1.0]);
         let b = bx(&[0.0], &[1.0]);
-        assert_eq!(
-            intersects(&a, &b, 1e-6),
-            Err(GeometryError::DimensionMismatch {
-                expected: 2,
-                found: 1
-            })
-        );
-        assert!(matches!(
-            intersects(&a, &a, f64::NAN),
-            Err(GeometryError::InvalidTolerance { .. })
-        ));
-        assert!(matches!(
-            intersects(&a, &a, -1.0),
-            Err(GeometryError::InvalidTolerance { .. })
-        ));
+        assert_eq!(intersects(&a, &b, 1e-6), Err(GeometryError::DimensionMismatch { expected: 2, found: 1 }));
+        assert!(matches!(intersects(&a, &a, f64::NAN), Err(GeometryError::InvalidTolerance { .. })));
+        assert!(matches!(intersects(&a, &a, -1.0), Err(GeometryError::InvalidTolerance { .. })));
         let nan = ConvexSet::Point(DVector::from_vec(vec![f64::NAN, 0.0]));
-        assert!(matches!(
-            intersects(&a, &nan, 1e-6),
-            Err(GeometryError::NonFinite { .. })
-        ));
+        assert!(matches!(intersects(&a, &nan, 1e-6), Err(GeometryError::NonFinite { .. })));
         let swapped = ConvexSet::Box(AxisBox {
             lb: DVector::from_vec(vec![1.0, 0.0]),
             ub: DVector::from_vec(vec![0.0, 1.0]),
         });
-        assert!(matches!(
-            intersects(&a, &swapped, 1e-6),
-            Err(GeometryError::BoundsSwapped { index: 0, .. })
-        ));
+        assert!(matches!(intersects(&a, &swapped, 1e-6), Err(GeometryError::BoundsSwapped { index: 0, .. })));
     }
 }

@@ -32,11 +32,7 @@ impl HPolytope {
             let x = p.add_vars(n);
             for &j in &alive {
                 buf.clear();
-                buf.extend(
-                    (0..n)
-                        .filter(|&c| unit.a[(j, c)] != 0.0)
-                        .map(|c| (x + c, unit.a[(j, c)])),
-                );
+                buf.extend((0..n).filter(|&c| unit.a[(j, c)] != 0.0).map(|c| (x + c, unit.a[(j, c)])));
                 // Row i itself is relaxed by one unit so that the LP stays bounded.
                 p.add_le(&buf, if j == i { unit.b[j] + 1.0 } else { unit.b[j] });
             }
@@ -95,8 +91,7 @@ mod tests {
 
     fn poly(rows: &[&[f64]], b: &[f64]) -> HPolytope {
         let n = rows[0].len();
-        let a =
-            DMatrix::from_row_iterator(rows.len(), n, rows.iter().flat_map(|r| r.iter().copied()));
+        let a = DMatrix::from_row_iterator(rows.len(), n, rows.iter().flat_map(|r| r.iter().copied()));
         HPolytope::new(a, DVector::from_column_slice(b)).unwrap()
     }
 
@@ -105,23 +100,12 @@ mod tests {
         // Unit square, plus: a scaled duplicate of x ≤ 1, the dominated x + y ≤ 3, and a
         // parallel looser copy of y ≤ 1.
         let p = poly(
-            &[
-                &[1.0, 0.0],
-                &[-1.0, 0.0],
-                &[0.0, 1.0],
-                &[0.0, -1.0],
-                &[2.0, 0.0],
-                &[1.0, 1.0],
-                &[0.0, 1.0],
-            ],
+            &[&[1.0, 0.0], &[-1.0, 0.0], &[0.0, 1.0], &[0.0, -1.0], &[2.0, 0.0], &[1.0, 1.0], &[0.0, 1.0]],
             &[1.0, 0.0, 1.0, 0.0, 2.0, 3.0, 1.5],
         );
         let r = p.remove_redundant(1e-9).unwrap();
         assert_eq!(r.num_faces(), 4);
-        let sq = poly(
-            &[&[1.0, 0.0], &[-1.0, 0.0], &[0.0, 1.0], &[0.0, -1.0]],
-            &[1.0, 0.0, 1.0, 0.0],
-        );
+        let sq = poly(&[&[1.0, 0.0], &[-1.0, 0.0], &[0.0, 1.0], &[0.0, -1.0]], &[1.0, 0.0, 1.0, 0.0]);
         for i in 0..4 {
             let row = r.a.row(i).normalize();
             let found = (0..4).any(|j| (sq.a.row(j) - &row).norm() < 1e-12);
@@ -133,13 +117,7 @@ mod tests {
     fn keeps_irredundant_cut() {
         // A corner cut x + y ≤ 1.5 of the unit square is kept.
         let p = poly(
-            &[
-                &[1.0, 0.0],
-                &[-1.0, 0.0],
-                &[0.0, 1.0],
-                &[0.0, -1.0],
-                &[1.0, 1.0],
-            ],
+            &[&[1.0, 0.0], &[-1.0, 0.0], &[0.0, 1.0], &[0.0, -1.0], &[1.0, 1.0]],
             &[1.0, 0.0, 1.0, 0.0, 1.5],
         );
         assert_eq!(p.remove_redundant(1e-9).unwrap().num_faces(), 5);
@@ -149,9 +127,6 @@ mod tests {
     fn empty_set_is_an_error() {
         let p = poly(&[&[1.0], &[-1.0]], &[0.0, -1.0]);
         assert_eq!(p.remove_redundant(1e-9), Err(GeometryError::Empty));
-        assert!(matches!(
-            p.remove_redundant(f64::NAN),
-            Err(GeometryError::InvalidTolerance { .. })
-        ));
+        assert!(matches!(p.remove_redundant(f64::NAN), Err(GeometryError::InvalidTolerance { .. })));
     }
 }

@@ -24,27 +24,17 @@ impl VPolytope {
 
     /// Re-checks the invariants of [`VPolytope::new`] (the field is public).
     pub fn validate(&self) -> Result<(), GeometryError> {
-        let first = self.vertices.first().ok_or(GeometryError::TooFewVertices {
-            needed: 1,
-            found: 0,
-        })?;
+        let first = self.vertices.first().ok_or(GeometryError::TooFewVertices { needed: 1, found: 0 })?;
         let n = first.len();
         if n == 0 {
             return Err(GeometryError::ZeroDimension);
         }
         for (k, v) in self.vertices.iter().enumerate() {
             if v.len() != n {
-                return Err(GeometryError::DimensionMismatch {
-                    expected: n,
-                    found: v.len(),
-                });
+                return Err(GeometryError::DimensionMismatch { expected: n, found: v.len() });
             }
             if let Some((i, &x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(GeometryError::NonFiniteVertex {
-                    vertex: k,
-                    index: i,
-                    value: x,
-                });
+                return Err(GeometryError::NonFiniteVertex { vertex: k, index: i, value: x });
             }
         }
         Ok(())
@@ -74,11 +64,7 @@ impl VPolytope {
             c += v;
         }
         c /= k as f64;
-        let radius = self
-            .vertices
-            .iter()
-            .map(|v| (v - &c).norm())
-            .fold(0.0, f64::max);
+        let radius = self.vertices.iter().map(|v| (v - &c).norm()).fold(0.0, f64::max);
         let mut rows: Vec<DVector<f64>> = Vec::new();
         if radius == 0.0 {
             for i in 0..n {
@@ -94,24 +80,15 @@ impl VPolytope {
             m.set_column(j, &(v - &c));
         }
         let svd = m.svd(true, false);
-        let u = svd.u.ok_or_else(|| GeometryError::Hull {
-            detail: "SVD did not converge".into(),
-        })?;
+        let u = svd.u.ok_or_else(|| GeometryError::Hull { detail: "SVD did not converge".into() })?;
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
         let thresh = FLAT_TOL * radius * (k as f64).sqrt();
-        let r = order
-            .iter()
-            .filter(|&&i| svd.singular_values[i] > thresh)
-            .count();
+        let r = order.iter().filter(|&&i| svd.singular_values[i] > thresh).count();
         let eps = FLAT_TOL * radius;
         if r == n {
             // Full-dimensional: work in the original coordinates (keeps axis-aligned normals exact).
-            let flat: Vec<f64> = self
-                .vertices
-                .iter()
-                .flat_map(|v| v.iter().copied())
-                .collect();
+            let flat: Vec<f64> = self.vertices.iter().flat_map(|v| v.iter().copied()).collect();
             for a in hull::facet_normals(&flat, n, eps)? {
                 rows.push(DVector::from_vec(a));
             }
@@ -143,11 +120,7 @@ impl VPolytope {
         let mut b = DVector::zeros(rows.len());
         for (i, row) in rows.iter().enumerate() {
             a.set_row(i, &row.transpose());
-            b[i] = self
-                .vertices
-                .iter()
-                .map(|v| row.dot(v))
-                .fold(f64::NEG_INFINITY, f64::max);
+            b[i] = self.vertices.iter().map(|v| row.dot(v)).fold(f64::NEG_INFINITY, f64::max);
         }
         HPolytope { a, b }
     }
@@ -172,26 +145,16 @@ mod tests {
         }
         for i in 0..h.num_faces() {
             assert!((h.a.row(i).norm() - 1.0).abs() < 1e-12);
-            let touch = v
-                .vertices
-                .iter()
-                .filter(|x| (h.a.row(i).dot(&x.transpose()) - h.b[i]).abs() < 1e-9)
-                .count();
+            let touch =
+                v.vertices.iter().filter(|x| (h.a.row(i).dot(&x.transpose()) - h.b[i]).abs() < 1e-9).count();
             assert!(touch >= 1, "facet {i} touches no vertex");
         }
     }
 
     #[test]
     fn square_with_interior_and_duplicate_points() {
-        let v = vp(&[
-            &[0.0, 0.0],
-            &[2.0, 0.0],
-            &[2.0, 2.0],
-            &[0.0, 2.0],
-            &[1.0, 1.0],
-            &[2.0, 2.0],
-            &[0.0, 0.0],
-        ]);
+        let v =
+            vp(&[&[0.0, 0.0], &[2.0, 0.0], &[2.0, 2.0], &[0.0, 2.0], &[1.0, 1.0], &[2.0, 2.0], &[0.0, 0.0]]);
         let h = v.to_hpolytope().unwrap();
         assert_eq!(h.num_faces(), 4);
         check_tight(&v, &h);
@@ -203,11 +166,7 @@ mod tests {
     fn cube_and_tetrahedron() {
         let mut cube = Vec::new();
         for i in 0..8 {
-            cube.push(pt(&[
-                (i & 1) as f64,
-                ((i >> 1) & 1) as f64,
-                ((i >> 2) & 1) as f64,
-            ]));
+            cube.push(pt(&[(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64]));
         }
         cube.push(pt(&[0.5, 0.5, 0.5]));
         cube.push(pt(&[0.5, 0.5, 1.0])); // on a face
@@ -216,19 +175,10 @@ mod tests {
         assert_eq!(h.num_faces(), 6, "{h:?}");
         check_tight(&v, &h);
         for i in 0..6 {
-            assert_eq!(
-                h.a.row(i).iter().filter(|x| x.abs() == 1.0).count(),
-                1,
-                "row {i} not axis-aligned"
-            );
+            assert_eq!(h.a.row(i).iter().filter(|x| x.abs() == 1.0).count(), 1, "row {i} not axis-aligned");
         }
-        let tet = vp(&[
-            &[0.0, 0.0, 0.0],
-            &[1.0, 0.0, 0.0],
-            &[0.0, 1.0, 0.0],
-            &[0.0, 0.0, 1.0],
-            &[0.1, 0.1, 0.1],
-        ]);
+        let tet =
+            vp(&[&[0.0, 0.0, 0.0], &[1.0, 0.0, 0.0], &[0.0, 1.0, 0.0], &[0.0, 0.0, 1.0], &[0.1, 0.1, 0.1]]);
         let h = tet.to_hpolytope().unwrap();
         assert_eq!(h.num_faces(), 4);
         check_tight(&tet, &h);
@@ -240,19 +190,15 @@ mod tests {
     fn random_3d_cloud_contains_all_and_is_tight() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        let pts: Vec<DVector<f64>> = (0..300)
-            .map(|_| DVector::from_fn(3, |_, _| rng.random::<f64>() * 2.0 - 1.0))
-            .collect();
+        let pts: Vec<DVector<f64>> =
+            (0..300).map(|_| DVector::from_fn(3, |_, _| rng.random::<f64>() * 2.0 - 1.0)).collect();
         let v = VPolytope::new(pts).unwrap();
         let h = v.to_hpolytope().unwrap();
         check_tight(&v, &h);
         // Every facet of a random cloud is a triangle: 3 vertices on it.
         for i in 0..h.num_faces() {
-            let on = v
-                .vertices
-                .iter()
-                .filter(|x| (h.a.row(i).dot(&x.transpose()) - h.b[i]).abs() < 1e-9)
-                .count();
+            let on =
+                v.vertices.iter().filter(|x| (h.a.row(i).dot(&x.transpose()) - h.b[i]).abs() < 1e-9).count();
             assert_eq!(on, 3);
         }
     }
@@ -263,14 +209,10 @@ mod tests {
         for i in 0..16 {
             cube.push(DVector::from_fn(4, |j, _| ((i >> j) & 1) as f64));
         }
-        let h = VPolytope::new(cube.clone())
-            .unwrap()
-            .to_hpolytope()
-            .unwrap();
+        let h = VPolytope::new(cube.clone()).unwrap().to_hpolytope().unwrap();
         assert_eq!(h.num_faces(), 8);
-        let mut simplex: Vec<DVector<f64>> = (0..4)
-            .map(|j| DVector::from_fn(4, |i, _| (i == j) as u8 as f64))
-            .collect();
+        let mut simplex: Vec<DVector<f64>> =
+            (0..4).map(|j| DVector::from_fn(4, |i, _| (i == j) as u8 as f64)).collect();
         simplex.push(DVector::zeros(4));
         let h = VPolytope::new(simplex).unwrap().to_hpolytope().unwrap();
         assert_eq!(h.num_faces(), 5);
@@ -286,11 +228,7 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         for _ in 0..20 {
             let c = DVector::from_fn(n, |_, _| rng.random::<f64>() - 0.5);
-            let best = v
-                .vertices
-                .iter()
-                .map(|x| c.dot(x))
-                .fold(f64::NEG_INFINITY, f64::max);
+            let best = v.vertices.iter().map(|x| c.dot(x)).fold(f64::NEG_INFINITY, f64::max);
             let mut p = ConicProgram::new();
             let x = p.add_vars(n);
             for i in 0..h.num_faces() {
@@ -302,11 +240,7 @@ mod tests {
             }
             let s = p.solve(&ConicSettings::default());
             assert!(s.is_solved());
-            assert!(
-                (-s.objective - best).abs() < 1e-6 * (1.0 + best.abs()),
-                "{} vs {best}",
-                -s.objective
-            );
+            assert!((-s.objective - best).abs() < 1e-6 * (1.0 + best.abs()), "{} vs {best}", -s.objective);
         }
     }
 
@@ -315,9 +249,8 @@ mod tests {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         for d in 3..=5 {
-            let pts: Vec<DVector<f64>> = (0..60)
-                .map(|_| DVector::from_fn(d, |_, _| rng.random::<f64>()))
-                .collect();
+            let pts: Vec<DVector<f64>> =
+                (0..60).map(|_| DVector::from_fn(d, |_, _| rng.random::<f64>())).collect();
             let v = VPolytope::new(pts).unwrap();
             check_support(&v, &v.to_hpolytope().unwrap(), d as u64);
             // Points of a grid {0, 1, 2}^d: heavily coplanar, the hull is the cube.
@@ -333,9 +266,8 @@ mod tests {
 
     #[test]
     fn hypercube_and_cross_polytope_in_7d() {
-        let cube: Vec<DVector<f64>> = (0..128)
-            .map(|m| DVector::from_fn(7, |k, _| ((m >> k) & 1) as f64))
-            .collect();
+        let cube: Vec<DVector<f64>> =
+            (0..128).map(|m| DVector::from_fn(7, |k, _| ((m >> k) & 1) as f64)).collect();
         let v = VPolytope::new(cube).unwrap();
         let h = v.to_hpolytope().unwrap();
         assert_eq!(h.num_faces(), 14);
@@ -356,14 +288,11 @@ mod tests {
     fn rotated_cube_in_5d_is_flat() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        let q = DMatrix::from_fn(5, 5, |_, _| rng.random::<f64>() - 0.5)
-            .qr()
-            .q();
+        let q = DMatrix::from_fn(5, 5, |_, _| rng.random::<f64>() - 0.5).qr().q();
         let shift = DVector::from_fn(5, |i, _| i as f64);
         let embed = |y: [f64; 3]| q.columns(0, 3) * DVector::from_column_slice(&y) + &shift;
-        let pts: Vec<DVector<f64>> = (0..8)
-            .map(|m| embed([(m & 1) as f64, ((m >> 1) & 1) as f64, ((m >> 2) & 1) as f64]))
-            .collect();
+        let pts: Vec<DVector<f64>> =
+            (0..8).map(|m| embed([(m & 1) as f64, ((m >> 1) & 1) as f64, ((m >> 2) & 1) as f64])).collect();
         let v = VPolytope::new(pts).unwrap();
         let h = v.to_hpolytope().unwrap();
         assert_eq!(h.num_faces(), 6 + 4);
@@ -376,12 +305,8 @@ mod tests {
 
     #[test]
     fn nearly_flat_square_in_3d() {
-        let sq = vp(&[
-            &[0.0, 0.0, 1.0],
-            &[1.0, 0.0, 1.0 + 1e-13],
-            &[1.0, 1.0, 1.0],
-            &[0.0, 1.0, 1.0 - 1e-13],
-        ]);
+        let sq =
+            vp(&[&[0.0, 0.0, 1.0], &[1.0, 0.0, 1.0 + 1e-13], &[1.0, 1.0, 1.0], &[0.0, 1.0, 1.0 - 1e-13]]);
         let h = sq.to_hpolytope().unwrap();
         assert_eq!(h.num_faces(), 6);
         check_tight(&sq, &h);
@@ -405,12 +330,7 @@ mod tests {
         assert!(h.contains(&pt(&[1.0, 2.0, 3.0]), 0.0));
         assert!(!h.contains(&pt(&[1.0, 2.0, 3.1]), 1e-6));
         // A square lying in the plane z = 1 in 3-D.
-        let sq = vp(&[
-            &[0.0, 0.0, 1.0],
-            &[1.0, 0.0, 1.0],
-            &[1.0, 1.0, 1.0],
-            &[0.0, 1.0, 1.0],
-        ]);
+        let sq = vp(&[&[0.0, 0.0, 1.0], &[1.0, 0.0, 1.0], &[1.0, 1.0, 1.0], &[0.0, 1.0, 1.0]]);
         let h = sq.to_hpolytope().unwrap();
         assert_eq!(h.num_faces(), 6);
         check_tight(&sq, &h);
@@ -418,42 +338,19 @@ mod tests {
         assert!(!h.contains(&pt(&[0.5, 0.5, 1.01]), 1e-6));
         assert!(!h.contains(&pt(&[1.1, 0.5, 1.0]), 1e-6));
         // Two points in 3-D: a segment.
-        let h = vp(&[&[0.0, 0.0, 0.0], &[1.0, 2.0, 3.0]])
-            .to_hpolytope()
-            .unwrap();
+        let h = vp(&[&[0.0, 0.0, 0.0], &[1.0, 2.0, 3.0]]).to_hpolytope().unwrap();
         assert_eq!(h.num_faces(), 6);
         assert!(h.contains(&pt(&[0.5, 1.0, 1.5]), 1e-9));
     }
 
     #[test]
     fn bad_input_is_an_error() {
-        assert_eq!(
-            VPolytope::new(vec![]),
-            Err(GeometryError::TooFewVertices {
-                needed: 1,
-                found: 0
-            })
-        );
+        assert_eq!(VPolytope::new(vec![]), Err(GeometryError::TooFewVertices { needed: 1, found: 0 }));
         let e = VPolytope::new(vec![pt(&[0.0, 1.0]), pt(&[0.0])]).unwrap_err();
-        assert_eq!(
-            e,
-            GeometryError::DimensionMismatch {
-                expected: 2,
-                found: 1
-            }
-        );
+        assert_eq!(e, GeometryError::DimensionMismatch { expected: 2, found: 1 });
         let e = VPolytope::new(vec![pt(&[0.0, 1.0]), pt(&[0.0, f64::NAN])]).unwrap_err();
-        assert!(matches!(
-            e,
-            GeometryError::NonFiniteVertex {
-                vertex: 1,
-                index: 1,
-                ..
-            }
-        ));
-        let raw = VPolytope {
-            vertices: vec![pt(&[f64::INFINITY])],
-        };
+        assert!(matches!(e, GeometryError::NonFiniteVertex { vertex: 1, index: 1, .. }));
+        let raw = VPolytope { vertices: vec![pt(&[f64::INFINITY])] };
         assert!(raw.to_hpolytope().is_err());
     }
 }

@@ -97,10 +97,7 @@ pub enum ProblemError {
 impl ProblemError {
     /// An [`ProblemError::Invalid`] at `path`.
     pub fn invalid(path: impl Into<String>, reason: impl Into<String>) -> Self {
-        ProblemError::Invalid {
-            path: path.into(),
-            reason: one_line(&reason.into()),
-        }
+        ProblemError::Invalid { path: path.into(), reason: one_line(&reason.into()) }
     }
 
     /// The JSON path the error points at (empty for [`ProblemError::Read`]).
@@ -151,10 +148,7 @@ fn parse_location(format: FileFormat, path: &str) -> String {
 /// `s` with line breaks replaced by spaces, so that every message stays on one line.
 pub(crate) fn one_line(s: &str) -> String {
     if s.contains(['\n', '\r']) {
-        s.split(['\n', '\r'])
-            .filter(|p| !p.is_empty())
-            .collect::<Vec<_>>()
-            .join(" ")
+        s.split(['\n', '\r']).filter(|p| !p.is_empty()).collect::<Vec<_>>().join(" ")
     } else {
         s.to_string()
     }
@@ -162,11 +156,7 @@ pub(crate) fn one_line(s: &str) -> String {
 
 /// Turns a `serde_path_to_error` failure into [`ProblemError::Parse`], dropping the
 /// parser's own path prefix (serde_yaml_ng repeats it) so the path is named once.
-pub(crate) fn parse_error(
-    format: FileFormat,
-    path: String,
-    inner: &dyn fmt::Display,
-) -> ProblemError {
+pub(crate) fn parse_error(format: FileFormat, path: String, inner: &dyn fmt::Display) -> ProblemError {
     let mut message = one_line(&inner.to_string());
     if let Some(idx) = message.find(": ") {
         let head = &message[..idx];
@@ -174,9 +164,5 @@ pub(crate) fn parse_error(
             message = message[idx + 2..].to_string();
         }
     }
-    ProblemError::Parse {
-        format,
-        path,
-        message,
-    }
+    ProblemError::Parse { format, path, message }
 }

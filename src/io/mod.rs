@@ -49,17 +49,13 @@ impl FileFormat {
 }
 
 /// Parses `text` into a raw file structure with JSON-path error reporting.
-fn parse_raw<T: serde::de::DeserializeOwned>(
-    text: &str,
-    format: FileFormat,
-) -> Result<T, ProblemError> {
+fn parse_raw<T: serde::de::DeserializeOwned>(text: &str, format: FileFormat) -> Result<T, ProblemError> {
     match format {
         FileFormat::Json => {
             let mut de = serde_json::Deserializer::from_str(text);
             let v: T = serde_path_to_error::deserialize(&mut de)
                 .map_err(|e| parse_error(format, e.path().to_string(), e.inner()))?;
-            de.end()
-                .map_err(|e| parse_error(format, ".".to_string(), &e))?;
+            de.end().map_err(|e| parse_error(format, ".".to_string(), &e))?;
             Ok(v)
         }
         FileFormat::Yaml => {
@@ -72,15 +68,9 @@ fn parse_raw<T: serde::de::DeserializeOwned>(
 
 /// Parses and checks a problem given as text in `format`.
 pub fn parse_problem_str(text: &str, format: FileFormat) -> Result<Problem, ProblemError> {
-    if let Ok(FormatProbe {
-        format: Some(found),
-    }) = parse_raw::<FormatProbe>(text, format)
-    {
+    if let Ok(FormatProbe { format: Some(found) }) = parse_raw::<FormatProbe>(text, format) {
         if found != PROBLEM_FORMAT {
-            return Err(ProblemError::Format {
-                found,
-                expected: PROBLEM_FORMAT,
-            });
+            return Err(ProblemError::Format { found, expected: PROBLEM_FORMAT });
         }
     }
     let file: ProblemFile = parse_raw(text, format)?;
@@ -90,10 +80,8 @@ pub fn parse_problem_str(text: &str, format: FileFormat) -> Result<Problem, Prob
 /// Reads and checks a problem file; the extension picks the syntax (`.json`, `.yaml`, `.yml`),
 /// other names are sniffed ([`FileFormat::sniff`]).
 pub fn read_problem_file(path: &Path) -> Result<Problem, ProblemError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ProblemError::Read {
-        file: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ProblemError::Read { file: path.display().to_string(), message: e.to_string() })?;
     let format = FileFormat::from_path(path).unwrap_or_else(|| FileFormat::sniff(&text));
     parse_problem_str(&text, format)
 }

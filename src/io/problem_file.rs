@@ -20,9 +20,7 @@ impl<'de> Deserialize<'de> for Num {
         if v.is_finite() {
             Ok(Num(v))
         } else {
-            Err(de::Error::custom(format_args!(
-                "{v} is not a finite number"
-            )))
+            Err(de::Error::custom(format_args!("{v} is not a finite number")))
         }
     }
 }

@@ -7,11 +7,7 @@ use std::io::Write;
 /// Writes `t,q0,…,v0,…,a0,…` (position, velocity, acceleration per coordinate) with one row
 /// per time of [`Trajectory::sample_times`]`(dt)`; `dt` must be finite and > 0. An empty
 /// trajectory gives the header `t` alone.
-pub fn write_samples_csv(
-    traj: &Trajectory,
-    dt: f64,
-    out: &mut impl Write,
-) -> Result<(), OutputError> {
+pub fn write_samples_csv(traj: &Trajectory, dt: f64, out: &mut impl Write) -> Result<(), OutputError> {
     if !(dt.is_finite() && dt > 0.0) {
         return Err(OutputError::InvalidStep { dt });
     }

@@ -33,21 +33,14 @@ pub(crate) fn bounds(path: &str, lb: &[Num], ub: &[Num], n: usize) -> Result<Bou
     let lb = vector(&format!("{path}.lb"), lb, n)?;
     let ub = vector(&format!("{path}.ub"), ub, n)?;
     if let Some(i) = (0..n).find(|&i| lb[i] > ub[i]) {
-        return Err(ProblemError::invalid(
-            path,
-            format!("lb[{i}]={} > ub[{i}]={}", lb[i], ub[i]),
-        ));
+        return Err(ProblemError::invalid(path, format!("lb[{i}]={} > ub[{i}]={}", lb[i], ub[i])));
     }
     Ok(Bounds { lb, ub })
 }
 
 /// The field groups of the set forms that are present, in a fixed order.
 fn present(fields: &[(&'static str, bool)]) -> Vec<&'static str> {
-    fields
-        .iter()
-        .filter(|(_, p)| *p)
-        .map(|(name, _)| *name)
-        .collect()
+    fields.iter().filter(|(_, p)| *p).map(|(name, _)| *name).collect()
 }
 
 /// The form-choice error: `path: give exactly one of …; found …`.
@@ -55,11 +48,7 @@ fn form_error(path: &str, forms: &str, found: &[&str]) -> ProblemError {
     let found = if found.is_empty() {
         "none".to_string()
     } else {
-        found
-            .iter()
-            .map(|f| format!("`{f}`"))
-            .collect::<Vec<_>>()
-            .join(", ")
+        found.iter().map(|f| format!("`{f}`")).collect::<Vec<_>>().join(", ")
     };
     ProblemError::invalid(path, format!("give exactly one of {forms}; found {found}"))
 }
@@ -75,12 +64,7 @@ struct Forms<'a> {
 }
 
 /// A region or subspace (`point`, `vertices`, `A`+`b` or `lb`+`ub`).
-pub(crate) fn region(
-    path: &str,
-    r: &RegionFile,
-    n: usize,
-    usage: SetUse,
-) -> Result<ConvexSet, ProblemError> {
+pub(crate) fn region(path: &str, r: &RegionFile, n: usize, usage: SetUse) -> Result<ConvexSet, ProblemError> {
     let forms = Forms {
         point: r.point.as_deref(),
         vertices: r.vertices.as_deref(),
@@ -97,14 +81,7 @@ pub(crate) fn region(
         ("lb", forms.lb.is_some()),
         ("ub", forms.ub.is_some()),
     ]);
-    build(
-        path,
-        &forms,
-        &found,
-        "`point`, `vertices`, `A`+`b`, `lb`+`ub`",
-        n,
-        usage,
-    )
+    build(path, &forms, &found, "`point`, `vertices`, `A`+`b`, `lb`+`ub`", n, usage)
 }
 
 /// An obstacle: a polytope form or `center`+`radius`.
@@ -128,26 +105,13 @@ pub(crate) fn obstacle(path: &str, o: &ObstacleFile, n: usize) -> Result<Obstacl
     ]);
     let choices = "`vertices`, `A`+`b`, `lb`+`ub`, `center`+`radius`";
     match (&o.center, o.radius) {
-        (None, None) => Ok(Obstacle::Polytope(build(
-            path,
-            &forms,
-            &found,
-            choices,
-            n,
-            SetUse::Constraint,
-        )?)),
+        (None, None) => Ok(Obstacle::Polytope(build(path, &forms, &found, choices, n, SetUse::Constraint)?)),
         (Some(c), Some(r)) if found.len() == 2 => {
             let center = vector(&format!("{path}.center"), c, n)?;
             if r.0 <= 0.0 {
-                return Err(ProblemError::invalid(
-                    format!("{path}.radius"),
-                    format!("{} must be > 0", r.0),
-                ));
+                return Err(ProblemError::invalid(format!("{path}.radius"), format!("{} must be > 0", r.0)));
             }
-            Ok(Obstacle::Ball {
-                center,
-                radius: r.0,
-            })
+            Ok(Obstacle::Ball { center, radius: r.0 })
         }
         _ => Err(form_error(path, choices, &found)),
     }
@@ -163,9 +127,7 @@ fn build(
     usage: SetUse,
 ) -> Result<ConvexSet, ProblemError> {
     let set = match (f.point, f.vertices, f.a, f.b, f.lb, f.ub) {
-        (Some(p), None, None, None, None, None) => {
-            ConvexSet::Point(vector(&format!("{path}.point"), p, n)?)
-        }
+        (Some(p), None, None, None, None, None) => ConvexSet::Point(vector(&format!("{path}.point"), p, n)?),
         (None, Some(v), None, None, None, None) => vpolytope(path, v, n)?,
         (None, None, Some(a), Some(b), None, None) => hpolytope(path, a, b, n, usage)?,
         (None, None, None, None, Some(lb), Some(ub)) => {
@@ -191,10 +153,7 @@ fn build(
 
 /// A geometry-layer error at `path`.
 fn geometry(path: &str, source: crate::geometry::GeometryError) -> ProblemError {
-    ProblemError::Geometry {
-        path: path.to_string(),
-        source,
-    }
+    ProblemError::Geometry { path: path.to_string(), source }
 }
 
 /// The convex hull of `vertices`, converted to half-spaces.
@@ -211,9 +170,7 @@ fn vpolytope(path: &str, vertices: &[Vec<Num>], n: usize) -> Result<ConvexSet, P
         .map(|(i, v)| vector(&format!("{path}.vertices[{i}]"), v, n))
         .collect::<Result<Vec<_>, _>>()?;
     let v = VPolytope::new(pts).map_err(|e| geometry(path, e))?;
-    Ok(ConvexSet::HPolytope(
-        v.to_hpolytope().map_err(|e| geometry(path, e))?,
-    ))
+    Ok(ConvexSet::HPolytope(v.to_hpolytope().map_err(|e| geometry(path, e))?))
 }
 
 /// `{x : A x ≤ b}` with `A` of `m × n`, `b` of length `m`; nonempty, and bounded for regions.
@@ -249,10 +206,7 @@ fn hpolytope(
     let mat = DMatrix::from_fn(m, n, |i, j| a[i][j].0);
     let h = HPolytope::new(mat, DVector::from_vec(nums(b))).map_err(|e| geometry(path, e))?;
     if h.is_empty().map_err(|e| geometry(path, e))? {
-        return Err(ProblemError::invalid(
-            path,
-            "the H-polytope A x <= b is empty",
-        ));
+        return Err(ProblemError::invalid(path, "the H-polytope A x <= b is empty"));
     }
     if usage == SetUse::Region && !h.is_bounded().map_err(|e| geometry(path, e))? {
         return Err(ProblemError::invalid(

@@ -49,32 +49,12 @@ fn result() -> PlanResult {
         relaxation_cost: Some(3.0),
         path: vec![(1, 0), (1, 1)],
         candidates: vec![
-            Candidate {
-                path: vec![(1, 0), (1, 1)],
-                cost: Some(3.5),
-                status: "solved".into(),
-                time_s: 0.01,
-            },
-            Candidate {
-                path: vec![(1, 1)],
-                cost: None,
-                status: "infeasible".into(),
-                time_s: 0.02,
-            },
+            Candidate { path: vec![(1, 0), (1, 1)], cost: Some(3.5), status: "solved".into(), time_s: 0.01 },
+            Candidate { path: vec![(1, 1)], cost: None, status: "infeasible".into(), time_s: 0.02 },
         ],
-        timing: Timing {
-            total: 0.1,
-            transcription: 0.01,
-            relaxation: 0.05,
-            rounding: 0.03,
-            check: 0.01,
-        },
+        timing: Timing { total: 0.1, transcription: 0.01, relaxation: 0.05, rounding: 0.03, check: 0.01 },
         stats: Default::default(),
-        check: Some(CheckReport {
-            passed: true,
-            violations: vec![],
-            metrics: vec![("worst".into(), 0.5)],
-        }),
+        check: Some(CheckReport { passed: true, violations: vec![], metrics: vec![("worst".into(), 0.5)] }),
     }
 }
 
@@ -89,10 +69,7 @@ fn trajectory_json_has_the_spec_fields() {
     assert_eq!(v["relaxation_cost"], 3.0);
     assert_eq!(v["path"], json!([["m", 0], ["m", 1]]));
     assert_eq!(v["segments"][0]["subgraph"], "m");
-    assert_eq!(
-        v["segments"][0]["control_points"],
-        json!([[0.0, 0.0], [0.5, 0.1], [1.0, 0.5]])
-    );
+    assert_eq!(v["segments"][0]["control_points"], json!([[0.0, 0.0], [0.5, 0.1], [1.0, 0.5]]));
     assert_eq!(v["segments"][1]["t_start"], 1.25);
     assert_eq!(
         v["candidates"][1],
@@ -130,12 +107,7 @@ fn trajectory_round_trips() {
     for (a, b) in back.segments.iter().zip(trajectory().segments.iter()) {
         assert_eq!((a.subgraph, a.region), (b.subgraph, b.region));
         assert!((a.t_start - b.t_start).abs() < 1e-12 && (a.duration - b.duration).abs() < 1e-12);
-        assert!(
-            (&a.curve.control_points - &b.curve.control_points)
-                .abs()
-                .max()
-                < 1e-12
-        );
+        assert!((&a.curve.control_points - &b.curve.control_points).abs().max() < 1e-12);
     }
 }
 
@@ -146,25 +118,16 @@ fn bad_trajectory_files_name_the_field() {
     let msg = |v: &serde_json::Value| read_trajectory_json(v, &p).unwrap_err().to_string();
     let mut v = good.clone();
     v["segments"][1]["subgraph"] = json!("x");
-    assert_eq!(
-        msg(&v),
-        "segments[1].subgraph: unknown subgraph `x` (known: s, m, t)"
-    );
+    assert_eq!(msg(&v), "segments[1].subgraph: unknown subgraph `x` (known: s, m, t)");
     let mut v = good.clone();
     v["segments"][0]["region"] = json!(5);
     assert!(msg(&v).starts_with("segments[0].region: 5 is out of range"));
     let mut v = good.clone();
     v["segments"][0]["control_points"][1] = json!([1.0]);
-    assert_eq!(
-        msg(&v),
-        "segments[0].control_points[1]: has 1 entries, expected 2 (dimension)"
-    );
+    assert_eq!(msg(&v), "segments[0].control_points[1]: has 1 entries, expected 2 (dimension)");
     let mut v = good.clone();
     v["segments"][0]["control_points"] = json!([[0, 0]]);
-    assert_eq!(
-        msg(&v),
-        "segments[0].control_points: has 1 entries, expected 3 (order + 1 of the subgraph)"
-    );
+    assert_eq!(msg(&v), "segments[0].control_points: has 1 entries, expected 3 (order + 1 of the subgraph)");
     let mut v = good.clone();
     v["segments"][1]["t_start"] = json!(2.0);
     assert!(msg(&v).starts_with("segments[1].t_start: 2 does not continue segments[0]"));
@@ -195,11 +158,7 @@ fn samples_csv() {
     assert!(lines[1].starts_with("0,0,0,"));
     let last: Vec<f64> = lines[5].split(',').map(|x| x.parse().unwrap()).collect();
     assert_eq!(last.len(), 7);
-    assert!(
-        (last[0] - 1.55).abs() < 1e-12
-            && (last[1] - 2.0).abs() < 1e-12
-            && (last[2] - 1.0).abs() < 1e-12
-    );
+    assert!((last[0] - 1.55).abs() < 1e-12 && (last[1] - 2.0).abs() < 1e-12 && (last[2] - 1.0).abs() < 1e-12);
     // v = r'(1)/h = 2 (r2 − r1)/h.
     assert!((last[3] - 2.0 * 0.5 / 0.3).abs() < 1e-9);
     for dt in [0.0, -1.0, f64::NAN, f64::INFINITY] {

@@ -24,27 +24,19 @@ pub const TRAJECTORY_FORMAT: &str = "gcs-planner/trajectory@1";
 
 /// Name of subgraph `i` (a placeholder if the index is out of range).
 fn subgraph_name(problem: &Problem, i: usize) -> String {
-    problem
-        .subgraphs
-        .get(i)
-        .map_or_else(|| format!("#{i}"), |s| s.name.clone())
+    problem.subgraphs.get(i).map_or_else(|| format!("#{i}"), |s| s.name.clone())
 }
 
 /// `[[subgraph name, region index], …]`.
 fn path_json(path: &[RegionRef], problem: &Problem) -> Value {
-    Value::Array(
-        path.iter()
-            .map(|&(s, r)| json!([subgraph_name(problem, s), r]))
-            .collect(),
-    )
+    Value::Array(path.iter().map(|&(s, r)| json!([subgraph_name(problem, s), r])).collect())
 }
 
 /// One segment: subgraph name, region, times, control points as a list of points.
 fn segment_json(s: &Segment, problem: &Problem) -> Value {
     let cp = &s.curve.control_points;
-    let points: Vec<Value> = (0..cp.ncols())
-        .map(|j| json!((0..cp.nrows()).map(|i| cp[(i, j)]).collect::<Vec<_>>()))
-        .collect();
+    let points: Vec<Value> =
+        (0..cp.ncols()).map(|j| json!((0..cp.nrows()).map(|i| cp[(i, j)]).collect::<Vec<_>>())).collect();
     json!({
         "subgraph": subgraph_name(problem, s.subgraph),
         "region": s.region,
@@ -86,10 +78,7 @@ pub fn write_trajectory_json(result: &PlanResult, problem: &Problem) -> Value {
     let mut out = Map::new();
     out.insert("format".into(), json!(TRAJECTORY_FORMAT));
     out.insert("status".into(), json!(result.status.as_str()));
-    out.insert(
-        "duration".into(),
-        json!(result.trajectory.as_ref().map(Trajectory::duration)),
-    );
+    out.insert("duration".into(), json!(result.trajectory.as_ref().map(Trajectory::duration)));
     out.insert("cost".into(), json!(result.cost));
     out.insert("relaxation_cost".into(), json!(result.relaxation_cost));
     out.insert("path".into(), path_json(&result.path, problem));
@@ -101,18 +90,11 @@ pub fn write_trajectory_json(result: &PlanResult, problem: &Problem) -> Value {
                 "rounding": t.rounding, "check": t.check }),
     );
     if result.status != PlanStatus::Solved {
-        let why = result
-            .error
-            .clone()
-            .unwrap_or_else(|| result.status.as_str().to_string());
+        let why = result.error.clone().unwrap_or_else(|| result.status.as_str().to_string());
         out.insert("error".into(), json!(why));
     }
     let check = result.check.as_ref().map(|c| {
-        let metrics: Map<String, Value> = c
-            .metrics
-            .iter()
-            .map(|(k, v)| (k.clone(), json!(v)))
-            .collect();
+        let metrics: Map<String, Value> = c.metrics.iter().map(|(k, v)| (k.clone(), json!(v))).collect();
         json!({ "passed": c.passed, "violations": c.violations, "metrics": metrics })
     });
     out.insert("check".into(), json!(check));
@@ -126,10 +108,7 @@ pub fn write_trajectory_file(
     result: &PlanResult,
     problem: &Problem,
 ) -> Result<(), super::OutputError> {
-    let err = |message: String| super::OutputError::Write {
-        file: path.display().to_string(),
-        message,
-    };
+    let err = |message: String| super::OutputError::Write { file: path.display().to_string(), message };
     let mut text = serde_json::to_string_pretty(&write_trajectory_json(result, problem))
         .map_err(|e| err(e.to_string()))?;
     text.push('\n');
@@ -182,10 +161,7 @@ struct SegmentFile {
 pub fn read_trajectory_json(value: &Value, problem: &Problem) -> Result<Trajectory, ProblemError> {
     if let Some(Value::String(found)) = value.get("format") {
         if found != TRAJECTORY_FORMAT {
-            return Err(ProblemError::Format {
-                found: found.clone(),
-                expected: TRAJECTORY_FORMAT,
-            });
+            return Err(ProblemError::Format { found: found.clone(), expected: TRAJECTORY_FORMAT });
         }
     }
     let file: TrajectoryFile = serde_path_to_error::deserialize(value)
@@ -193,29 +169,18 @@ pub fn read_trajectory_json(value: &Value, problem: &Problem) -> Result<Trajecto
     if !["solved", "infeasible", "time_limit", "error"].contains(&file.status.as_str()) {
         return Err(ProblemError::invalid(
             "status",
-            format!(
-                "`{}` is not one of solved, infeasible, time_limit, error",
-                file.status
-            ),
+            format!("`{}` is not one of solved, infeasible, time_limit, error", file.status),
         ));
     }
     let n = problem.dimension;
     let mut segments: Vec<Segment> = Vec::with_capacity(file.segments.len());
     for (k, s) in file.segments.iter().enumerate() {
         let p = format!("segments[{k}]");
-        let si =
-            problem
-                .subgraph_index(&s.subgraph)
-                .ok_or_else(|| ProblemError::UnknownSubgraph {
-                    path: format!("{p}.subgraph"),
-                    name: s.subgraph.clone(),
-                    known: problem
-                        .subgraphs
-                        .iter()
-                        .map(|g| g.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                })?;
+        let si = problem.subgraph_index(&s.subgraph).ok_or_else(|| ProblemError::UnknownSubgraph {
+            path: format!("{p}.subgraph"),
+            name: s.subgraph.clone(),
+            known: problem.subgraphs.iter().map(|g| g.name.as_str()).collect::<Vec<_>>().join(", "),
+        })?;
         let sg = &problem.subgraphs[si];
         if s.region >= sg.regions.len() {
             return Err(ProblemError::invalid(
@@ -239,11 +204,7 @@ pub fn read_trajectory_json(value: &Value, problem: &Problem) -> Result<Trajecto
             if (s.t_start.0 - end).abs() > 1e-9 * (1.0 + end.abs()) {
                 return Err(ProblemError::invalid(
                     format!("{p}.t_start"),
-                    format!(
-                        "{} does not continue segments[{}], which ends at {end}",
-                        s.t_start.0,
-                        k - 1
-                    ),
+                    format!("{} does not continue segments[{}], which ends at {end}", s.t_start.0, k - 1),
                 ));
             }
         }
@@ -273,14 +234,11 @@ pub fn read_trajectory_json(value: &Value, problem: &Problem) -> Result<Trajecto
 
 /// Reads a trajectory file (JSON) and its trajectory, checked against `problem`.
 pub fn read_trajectory_file(path: &Path, problem: &Problem) -> Result<Trajectory, ProblemError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ProblemError::Read {
-        file: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ProblemError::Read { file: path.display().to_string(), message: e.to_string() })?;
     let mut de = serde_json::Deserializer::from_str(&text);
-    let value = Value::deserialize(&mut de)
-        .map_err(|e| parse_error(FileFormat::Json, ".".to_string(), &e))?;
-    de.end()
-        .map_err(|e| parse_error(FileFormat::Json, ".".to_string(), &e))?;
+    let value =
+        Value::deserialize(&mut de).map_err(|e| parse_error(FileFormat::Json, ".".to_string(), &e))?;
+    de.end().map_err(|e| parse_error(FileFormat::Json, ".".to_string(), &e))?;
     read_trajectory_json(&value, problem)
 }

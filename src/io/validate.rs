@@ -43,10 +43,7 @@ pub const DEFAULT_H0: f64 = 1.0;
 /// Checks a parsed file and builds the [`Problem`].
 pub(crate) fn to_problem(f: &ProblemFile) -> Result<Problem, ProblemError> {
     if f.format != PROBLEM_FORMAT {
-        return Err(ProblemError::Format {
-            found: f.format.clone(),
-            expected: PROBLEM_FORMAT,
-        });
+        return Err(ProblemError::Format { found: f.format.clone(), expected: PROBLEM_FORMAT });
     }
     let n = f.dimension;
     if n == 0 {
@@ -57,10 +54,7 @@ pub(crate) fn to_problem(f: &ProblemFile) -> Result<Problem, ProblemError> {
         None => Defaults::default(),
     };
     if f.subgraphs.is_empty() {
-        return Err(ProblemError::invalid(
-            "subgraphs",
-            "is empty; a problem needs at least one subgraph",
-        ));
+        return Err(ProblemError::invalid("subgraphs", "is empty; a problem needs at least one subgraph"));
     }
     let mut subgraphs: Vec<Subgraph> = Vec::with_capacity(f.subgraphs.len());
     for (i, s) in f.subgraphs.iter().enumerate() {
@@ -82,10 +76,7 @@ pub(crate) fn to_problem(f: &ProblemFile) -> Result<Problem, ProblemError> {
     let source = lookup("source", &f.source, &subgraphs)?;
     let target = lookup("target", &f.target, &subgraphs)?;
     if source == target {
-        return Err(ProblemError::invalid(
-            "target",
-            format!("`{}` is also the source", f.target),
-        ));
+        return Err(ProblemError::invalid("target", format!("`{}` is also the source", f.target)));
     }
     let obstacles = f
         .obstacles
@@ -95,20 +86,14 @@ pub(crate) fn to_problem(f: &ProblemFile) -> Result<Problem, ProblemError> {
         .collect::<Result<Vec<_>, _>>()?;
     let min_distance = match f.min_distance {
         Some(Num(d)) if d < 0.0 => {
-            return Err(ProblemError::invalid(
-                "min_distance",
-                format!("{d} must be ≥ 0"),
-            ))
+            return Err(ProblemError::invalid("min_distance", format!("{d} must be ≥ 0")))
         }
         Some(Num(d)) => d,
         None => 0.0,
     };
     let sample_step = match f.sample_step {
         Some(Num(s)) if s <= 0.0 => {
-            return Err(ProblemError::invalid(
-                "sample_step",
-                format!("{s} must be > 0"),
-            ))
+            return Err(ProblemError::invalid("sample_step", format!("{s} must be > 0")))
         }
         s => s.map(|s| s.0),
     };
@@ -128,18 +113,11 @@ pub(crate) fn to_problem(f: &ProblemFile) -> Result<Problem, ProblemError> {
 
 /// Index of the subgraph called `name`, or an error at `path` listing the known names.
 fn lookup(path: &str, name: &str, subgraphs: &[Subgraph]) -> Result<usize, ProblemError> {
-    subgraphs
-        .iter()
-        .position(|s| s.name == name)
-        .ok_or_else(|| ProblemError::UnknownSubgraph {
-            path: path.to_string(),
-            name: name.to_string(),
-            known: subgraphs
-                .iter()
-                .map(|s| s.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-        })
+    subgraphs.iter().position(|s| s.name == name).ok_or_else(|| ProblemError::UnknownSubgraph {
+        path: path.to_string(),
+        name: name.to_string(),
+        known: subgraphs.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", "),
+    })
 }
 
 /// One connection, resolved against the subgraphs.
@@ -155,10 +133,7 @@ fn connection(
     if from == to {
         return Err(ProblemError::invalid(
             &p,
-            format!(
-                "from and to are both `{}`; a connection joins two different subgraphs",
-                c.from
-            ),
+            format!("from and to are both `{}`; a connection joins two different subgraphs", c.from),
         ));
     }
     let sides = [&subgraphs[from], &subgraphs[to]];
@@ -167,22 +142,13 @@ fn connection(
         if sides.iter().all(|s| s.order == 0) {
             return Err(ProblemError::invalid(
                 format!("{p}.zero_derivatives"),
-                format!(
-                    "{zero_derivatives}: both `{}` and `{}` are point subgraphs (order 0)",
-                    c.from, c.to
-                ),
+                format!("{zero_derivatives}: both `{}` and `{}` are point subgraphs (order 0)", c.from, c.to),
             ));
         }
-        if let Some(s) = sides
-            .iter()
-            .find(|s| s.order > 0 && zero_derivatives > s.order)
-        {
+        if let Some(s) = sides.iter().find(|s| s.order > 0 && zero_derivatives > s.order) {
             return Err(ProblemError::invalid(
                 format!("{p}.zero_derivatives"),
-                format!(
-                    "{zero_derivatives} exceeds the order {} of subgraph `{}`",
-                    s.order, s.name
-                ),
+                format!("{zero_derivatives} exceeds the order {} of subgraph `{}`", s.order, s.name),
             ));
         }
     }
@@ -197,10 +163,7 @@ fn connection(
             if sides.iter().all(|s| s.order == 0) {
                 return Err(ProblemError::invalid(
                     path,
-                    format!(
-                        "both `{}` and `{}` are point subgraphs (order 0)",
-                        c.from, c.to
-                    ),
+                    format!("both `{}` and `{}` are point subgraphs (order 0)", c.from, c.to),
                 ));
             }
             Some(sets::bounds(&path, &b.lb, &b.ub, n)?)
@@ -212,33 +175,17 @@ fn connection(
         if sides.iter().all(|s| s.order == 0) {
             return Err(ProblemError::invalid(
                 format!("{p}.continuity_order"),
-                format!(
-                    "{continuity_order}: both `{}` and `{}` are point subgraphs (order 0)",
-                    c.from, c.to
-                ),
+                format!("{continuity_order}: both `{}` and `{}` are point subgraphs (order 0)", c.from, c.to),
             ));
         }
-        if let Some(s) = sides
-            .iter()
-            .find(|s| s.order > 0 && continuity_order > s.order)
-        {
+        if let Some(s) = sides.iter().find(|s| s.order > 0 && continuity_order > s.order) {
             return Err(ProblemError::invalid(
                 format!("{p}.continuity_order"),
-                format!(
-                    "{continuity_order} exceeds the order {} of subgraph `{}`",
-                    s.order, s.name
-                ),
+                format!("{continuity_order} exceeds the order {} of subgraph `{}`", s.order, s.name),
             ));
         }
     }
-    Ok(Connection {
-        from,
-        to,
-        zero_derivatives,
-        subspace,
-        velocity_bounds,
-        continuity_order,
-    })
+    Ok(Connection { from, to, zero_derivatives, subspace, velocity_bounds, continuity_order })
 }
 
 /// Solver options with their defaults.
@@ -246,31 +193,17 @@ fn solver(s: Option<&SolverFile>) -> Result<SolverOptions, ProblemError> {
     let mut o = SolverOptions::default();
     let Some(s) = s else { return Ok(o) };
     let count = |key: &str, v: Option<usize>, default: usize| match v {
-        Some(0) => Err(ProblemError::invalid(
-            format!("solver.{key}"),
-            "0 must be ≥ 1",
-        )),
+        Some(0) => Err(ProblemError::invalid(format!("solver.{key}"), "0 must be ≥ 1")),
         Some(v) => Ok(v),
         None => Ok(default),
     };
     o.nonlinear = s.nonlinear.unwrap_or(o.nonlinear);
-    o.max_rounded_paths = count(
-        "max_rounded_paths",
-        s.max_rounded_paths,
-        o.max_rounded_paths,
-    )?;
-    o.max_rounding_trials = count(
-        "max_rounding_trials",
-        s.max_rounding_trials,
-        o.max_rounding_trials,
-    )?;
+    o.max_rounded_paths = count("max_rounded_paths", s.max_rounded_paths, o.max_rounded_paths)?;
+    o.max_rounding_trials = count("max_rounding_trials", s.max_rounding_trials, o.max_rounding_trials)?;
     o.seed = s.seed.unwrap_or(o.seed);
     o.time_limit_s = match s.time_limit_s {
         Some(Num(t)) if t <= 0.0 => {
-            return Err(ProblemError::invalid(
-                "solver.time_limit_s",
-                format!("{t} must be > 0"),
-            ))
+            return Err(ProblemError::invalid("solver.time_limit_s", format!("{t} must be > 0")))
         }
         t => t.map(|t| t.0),
     };

@@ -57,10 +57,7 @@ pub enum PlotError {
 /// Draws `result` for `problem` into the SVG file `path`.
 pub fn render_svg(problem: &Problem, result: &PlanResult, path: &Path) -> Result<(), PlotError> {
     let svg = render(problem, result, &path.display().to_string())?;
-    std::fs::write(path, svg).map_err(|source| PlotError::Write {
-        path: path.to_path_buf(),
-        source,
-    })
+    std::fs::write(path, svg).map_err(|source| PlotError::Write { path: path.to_path_buf(), source })
 }
 
 /// Draws `result` for `problem` and returns the SVG document.
@@ -91,10 +88,7 @@ fn render(problem: &Problem, result: &PlanResult, target: &str) -> Result<String
         let root = SVGBackend::with_string(&mut svg, (WIDTH, height)).into_drawing_area();
         draw_all(&root, problem, result, scene_view, scene_h)
             .and_then(|()| root.present().map_err(errs))
-            .map_err(|detail| PlotError::Draw {
-                target: target.to_string(),
-                detail,
-            })?;
+            .map_err(|detail| PlotError::Draw { target: target.to_string(), detail })?;
     }
     Ok(svg)
 }
@@ -108,20 +102,13 @@ fn draw_all(
     scene_h: u32,
 ) -> DrawResult {
     root.fill(&WHITE).map_err(errs)?;
-    let body = root
-        .titled(&title(result), ("sans-serif", 20))
-        .map_err(errs)?;
+    let body = root.titled(&title(result), ("sans-serif", 20)).map_err(errs)?;
     let (scene_area, rest) = body.split_vertically(scene_h);
     if let Some(view) = scene_view {
         let (w, h) = scene_area.dim_in_pixel();
         let plot_w = w.saturating_sub(2 * scene::MARGIN + scene::Y_LABELS).max(1);
         let plot_h = h.saturating_sub(2 * scene::MARGIN + scene::X_LABELS).max(1);
-        scene::draw(
-            &scene_area,
-            problem,
-            result,
-            &view.fit_aspect(plot_w as f64 / plot_h as f64),
-        )?;
+        scene::draw(&scene_area, problem, result, &view.fit_aspect(plot_w as f64 / plot_h as f64))?;
     }
     match &result.trajectory {
         Some(traj) => draw_time_panels(&rest, problem, traj),
@@ -145,11 +132,7 @@ fn scene_height(view: &polygon::View) -> u32 {
     let (w, h) = view.size();
     let plot_w = (WIDTH - 2 * scene::MARGIN - scene::Y_LABELS) as f64;
     let ratio = (h / w).clamp(SCENE_ASPECT.0, SCENE_ASPECT.1);
-    let ratio = if ratio.is_finite() {
-        ratio
-    } else {
-        SCENE_ASPECT.1
-    };
+    let ratio = if ratio.is_finite() { ratio } else { SCENE_ASPECT.1 };
     (plot_w * ratio).round() as u32 + 2 * scene::MARGIN + scene::X_LABELS
 }
 
@@ -161,11 +144,7 @@ fn title(result: &PlanResult) -> String {
     }
     if let Some(traj) = &result.trajectory {
         let n = traj.segments.len();
-        t += &format!(
-            ", T = {:.3} s, {n} segment{}",
-            traj.duration(),
-            if n == 1 { "" } else { "s" }
-        );
+        t += &format!(", T = {:.3} s, {n} segment{}", traj.duration(), if n == 1 { "" } else { "s" });
     } else if result.status != PlanStatus::Solved {
         t += &format!(" ({})", failure_text(result));
     }
@@ -177,18 +156,12 @@ fn shorten(text: &str, max: usize) -> String {
     if text.chars().count() <= max {
         return text.to_string();
     }
-    text.chars()
-        .take(max.saturating_sub(1))
-        .chain(std::iter::once('…'))
-        .collect()
+    text.chars().take(max.saturating_sub(1)).chain(std::iter::once('…')).collect()
 }
 
 /// Why there is no trajectory.
 fn failure_text(result: &PlanResult) -> String {
-    result
-        .error
-        .clone()
-        .unwrap_or_else(|| format!("status {}", result.status.as_str()))
+    result.error.clone().unwrap_or_else(|| format!("status {}", result.status.as_str()))
 }
 
 /// Grid, tick labels and axis descriptions of a chart.
@@ -210,20 +183,14 @@ fn draw_mesh(chart: &mut Chart, x_desc: &str, y_desc: &str) -> DrawResult {
 /// coordinates), preferring the upper right.
 fn draw_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, pts: &[(f64, f64)]) -> DrawResult {
     let (xr, yr) = (chart.x_range(), chart.y_range());
-    let unit = |p: &(f64, f64)| {
-        (
-            (p.0 - xr.start) / (xr.end - xr.start),
-            (p.1 - yr.start) / (yr.end - yr.start),
-        )
-    };
+    let unit =
+        |p: &(f64, f64)| ((p.0 - xr.start) / (xr.end - xr.start), (p.1 - yr.start) / (yr.end - yr.start));
     let crowd = |cx: f64, cy: f64| {
         let near = |(u, v): (f64, f64)| (u - cx).abs() < 0.3 && (v - cy).abs() < 0.3;
         pts.iter().map(unit).filter(|&q| near(q)).count()
     };
     let corners = [(1.0, 1.0), (0.0, 1.0), (1.0, 0.0), (0.0, 0.0)];
-    let best = (0..4)
-        .min_by_key(|&i| crowd(corners[i].0, corners[i].1))
-        .unwrap_or(0);
+    let best = (0..4).min_by_key(|&i| crowd(corners[i].0, corners[i].1)).unwrap_or(0);
     let position = match best {
         0 => SeriesLabelPosition::UpperRight,
         1 => SeriesLabelPosition::UpperLeft,
@@ -244,19 +211,12 @@ fn draw_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, pts: &[(f64, f64)]) -> Dra
 fn draw_message(area: &Area, title: &str, message: &str) -> DrawResult {
     let (w, h) = area.dim_in_pixel();
     let inner = area.titled(title, ("sans-serif", 18)).map_err(errs)?;
-    let frame = Rectangle::new(
-        [(10, 0), (w as i32 - 10, (h as i32 - 40).max(10))],
-        RGBColor(180, 180, 180),
-    );
+    let frame = Rectangle::new([(10, 0), (w as i32 - 10, (h as i32 - 40).max(10))], RGBColor(180, 180, 180));
     inner.draw(&frame).map_err(errs)?;
     let style = TextStyle::from(("sans-serif", 16).into_font()).color(&RGBColor(150, 0, 0));
     let chars: Vec<char> = message.chars().collect();
     for (i, line) in chars.chunks(95).take(8).enumerate() {
-        let text = Text::new(
-            line.iter().collect::<String>(),
-            (24, 24 + 22 * i as i32),
-            style.clone(),
-        );
+        let text = Text::new(line.iter().collect::<String>(), (24, 24 + 22 * i as i32), style.clone());
         inner.draw(&text).map_err(errs)?;
     }
     Ok(())

@@ -17,12 +17,7 @@ pub(super) struct View {
 impl View {
     /// The empty rectangle, grown by [`View::include`].
     pub fn empty() -> Self {
-        Self {
-            x0: f64::INFINITY,
-            x1: f64::NEG_INFINITY,
-            y0: f64::INFINITY,
-            y1: f64::NEG_INFINITY,
-        }
+        Self { x0: f64::INFINITY, x1: f64::NEG_INFINITY, y0: f64::INFINITY, y1: f64::NEG_INFINITY }
     }
 
     /// Grows the rectangle to contain `p`; non-finite points are ignored.
@@ -49,12 +44,7 @@ impl View {
     /// margin of `frac` of the larger side all around.
     pub fn padded(&self, frac: f64) -> View {
         if !self.is_set() {
-            return View {
-                x0: -1.0,
-                x1: 1.0,
-                y0: -1.0,
-                y1: 1.0,
-            };
+            return View { x0: -1.0, x1: 1.0, y0: -1.0, y1: 1.0 };
         }
         let (w, h) = self.size();
         let side = if w.max(h) > 0.0 { w.max(h) } else { 1.0 };
@@ -62,12 +52,7 @@ impl View {
         // a flat axis gets the full side length, centered
         let mx = m + if w > 0.0 { 0.0 } else { 0.5 * side };
         let my = m + if h > 0.0 { 0.0 } else { 0.5 * side };
-        View {
-            x0: self.x0 - mx,
-            x1: self.x1 + mx,
-            y0: self.y0 - my,
-            y1: self.y1 + my,
-        }
+        View { x0: self.x0 - mx, x1: self.x1 + mx, y0: self.y0 - my, y1: self.y1 + my }
     }
 
     /// Widens one axis (around the center) so that `width / height == ratio`, the aspect of
@@ -78,27 +63,13 @@ impl View {
             return *self;
         }
         let (cx, cy) = (0.5 * (self.x0 + self.x1), 0.5 * (self.y0 + self.y1));
-        let (w, h) = if w / h < ratio {
-            (h * ratio, h)
-        } else {
-            (w, w / ratio)
-        };
-        View {
-            x0: cx - 0.5 * w,
-            x1: cx + 0.5 * w,
-            y0: cy - 0.5 * h,
-            y1: cy + 0.5 * h,
-        }
+        let (w, h) = if w / h < ratio { (h * ratio, h) } else { (w, w / ratio) };
+        View { x0: cx - 0.5 * w, x1: cx + 0.5 * w, y0: cy - 0.5 * h, y1: cy + 0.5 * h }
     }
 
     /// The rectangle as half-planes `A x ≤ b`.
     fn rows(&self) -> [([f64; 2], f64); 4] {
-        [
-            ([1.0, 0.0], self.x1),
-            ([-1.0, 0.0], -self.x0),
-            ([0.0, 1.0], self.y1),
-            ([0.0, -1.0], -self.y0),
-        ]
+        [([1.0, 0.0], self.x1), ([-1.0, 0.0], -self.x0), ([0.0, 1.0], self.y1), ([0.0, -1.0], -self.y0)]
     }
 }
 
@@ -128,8 +99,7 @@ pub(super) fn halfplane_vertices(a: &DMatrix<f64>, b: &DVector<f64>, clip: &View
     // slack for rounding: relative to the row's offset and the point's magnitude
     let inside = |p: P2| {
         let slack = |c: f64| 1e-9 * (1.0 + c.abs() + p.0.abs() + p.1.abs());
-        rows.iter()
-            .all(|(r, c)| r[0] * p.0 + r[1] * p.1 <= c + slack(*c))
+        rows.iter().all(|(r, c)| r[0] * p.0 + r[1] * p.1 <= c + slack(*c))
     };
     let mut pts = Vec::new();
     for i in 0..rows.len() {
@@ -160,10 +130,7 @@ fn intersect_lines((r1, c1): ([f64; 2], f64), (r2, c2): ([f64; 2], f64)) -> Opti
     if det.abs() < 1e-12 {
         return None;
     }
-    Some((
-        (c1 * r2[1] - r1[1] * c2) / det,
-        (r1[0] * c2 - c1 * r2[0]) / det,
-    ))
+    Some(((c1 * r2[1] - r1[1] * c2) / det, (r1[0] * c2 - c1 * r2[0]) / det))
 }
 
 /// Convex hull, counter-clockwise, of finite points (Andrew's monotone chain; duplicates
@@ -179,15 +146,10 @@ pub(super) fn convex_hull(mut pts: Vec<P2>) -> Vec<P2> {
     let mut hull: Vec<P2> = Vec::with_capacity(2 * pts.len());
     for pass in 0..2 {
         let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &P2>> = if pass == 0 {
-            Box::new(pts.iter())
-        } else {
-            Box::new(pts.iter().rev())
-        };
+        let iter: Box<dyn Iterator<Item = &P2>> =
+            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
         for &p in iter {
-            while hull.len() >= start + 2
-                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
-            {
+            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
                 hull.pop();
             }
             hull.push(p);
@@ -224,8 +186,7 @@ mod tests {
         assert_eq!(v.len(), 3);
         for p in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)] {
             assert!(
-                v.iter()
-                    .any(|q| (q.0 - p.0).abs() < 1e-12 && (q.1 - p.1).abs() < 1e-12),
+                v.iter().any(|q| (q.0 - p.0).abs() < 1e-12 && (q.1 - p.1).abs() < 1e-12),
                 "{p:?} in {v:?}"
             );
         }
@@ -239,28 +200,15 @@ mod tests {
         // empty and malformed input
         let bneg = DVector::from_vec(vec![0.0, 0.0, -1.0]);
         assert!(halfplane_vertices(&a, &bneg, &view(-10.0, 10.0, -10.0, 10.0)).is_empty());
-        assert!(halfplane_vertices(
-            &DMatrix::zeros(2, 3),
-            &DVector::zeros(2),
-            &view(0.0, 1.0, 0.0, 1.0)
-        )
-        .is_empty());
+        assert!(halfplane_vertices(&DMatrix::zeros(2, 3), &DVector::zeros(2), &view(0.0, 1.0, 0.0, 1.0))
+            .is_empty());
         let anan = DMatrix::from_row_slice(1, 2, &[f64::NAN, 1.0]);
-        assert!(
-            halfplane_vertices(&anan, &DVector::zeros(1), &view(0.0, 1.0, 0.0, 1.0)).is_empty()
-        );
+        assert!(halfplane_vertices(&anan, &DVector::zeros(1), &view(0.0, 1.0, 0.0, 1.0)).is_empty());
     }
 
     #[test]
     fn hull_is_counter_clockwise() {
-        let h = convex_hull(vec![
-            (0.0, 0.0),
-            (1.0, 1.0),
-            (1.0, 0.0),
-            (0.5, 0.5),
-            (0.0, 1.0),
-            (1.0, 0.0),
-        ]);
+        let h = convex_hull(vec![(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.5, 0.5), (0.0, 1.0), (1.0, 0.0)]);
         assert_eq!(h, vec![(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]);
     }
 

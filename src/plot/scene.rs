@@ -43,9 +43,7 @@ fn shape(set: &ConvexSet, clip: &View) -> Option<Shape> {
         ConvexSet::Box(b) => {
             (b.dim() == 2).then(|| Shape::Polygon(polygon::box_vertices(&b.lb, &b.ub, clip)))
         }
-        ConvexSet::HPolytope(h) => Some(Shape::Polygon(polygon::halfplane_vertices(
-            &h.a, &h.b, clip,
-        ))),
+        ConvexSet::HPolytope(h) => Some(Shape::Polygon(polygon::halfplane_vertices(&h.a, &h.b, clip))),
     }
     .filter(|s| !s.points().is_empty())
 }
@@ -54,14 +52,8 @@ fn shape(set: &ConvexSet, clip: &View) -> Option<Shape> {
 fn obstacle_shape(o: &Obstacle, clip: &View) -> Option<Shape> {
     match o {
         Obstacle::Polytope(set) => shape(set, clip),
-        Obstacle::Ball { center, radius }
-            if center.len() == 2 && radius.is_finite() && *radius >= 0.0 =>
-        {
-            Some(Shape::Polygon(polygon::circle(
-                (center[0], center[1]),
-                *radius,
-                64,
-            )))
+        Obstacle::Ball { center, radius } if center.len() == 2 && radius.is_finite() && *radius >= 0.0 => {
+            Some(Shape::Polygon(polygon::circle((center[0], center[1]), *radius, 64)))
         }
         Obstacle::Ball { .. } => None,
     }
@@ -69,12 +61,11 @@ fn obstacle_shape(o: &Obstacle, clip: &View) -> Option<Shape> {
 
 /// Every region of the problem with its subgraph index and region index.
 fn regions(problem: &Problem) -> impl Iterator<Item = (usize, usize, &ConvexSet)> {
-    problem.subgraphs.iter().enumerate().flat_map(|(g, sub)| {
-        sub.regions
-            .iter()
-            .enumerate()
-            .map(move |(r, set)| (g, r, set))
-    })
+    problem
+        .subgraphs
+        .iter()
+        .enumerate()
+        .flat_map(|(g, sub)| sub.regions.iter().enumerate().map(move |(r, set)| (g, r, set)))
 }
 
 /// `q(s)` of every 2-D segment at `SAMPLES` parameters, one run of finite points per
@@ -110,12 +101,7 @@ fn control_polygons(traj: &Trajectory) -> Vec<Vec<P2>> {
 
 /// The extent of everything drawable (unbounded polytopes count with their bounded part).
 pub(super) fn extent(problem: &Problem, traj: Option<&Trajectory>) -> View {
-    let far = View {
-        x0: -FAR,
-        x1: FAR,
-        y0: -FAR,
-        y1: FAR,
-    };
+    let far = View { x0: -FAR, x1: FAR, y0: -FAR, y1: FAR };
     let mut v = View::empty();
     let mut add = |pts: &[P2]| {
         for &p in pts {
@@ -135,10 +121,7 @@ pub(super) fn extent(problem: &Problem, traj: Option<&Trajectory>) -> View {
         }
     }
     if let Some(t) = traj {
-        curve_runs(t)
-            .iter()
-            .chain(control_polygons(t).iter())
-            .for_each(|r| add(r));
+        curve_runs(t).iter().chain(control_polygons(t).iter()).for_each(|r| add(r));
     }
     v
 }
@@ -174,24 +157,14 @@ pub(super) fn draw(area: &Area, problem: &Problem, result: &PlanResult, view: &V
     let mut busy = terminal_points(problem);
     if let Some(traj) = &result.trajectory {
         draw_trajectory(&mut chart, traj)?;
-        busy.extend(
-            curve_runs(traj)
-                .into_iter()
-                .chain(control_polygons(traj))
-                .flatten(),
-        );
+        busy.extend(curve_runs(traj).into_iter().chain(control_polygons(traj)).flatten());
     }
     draw_legend(&mut chart, &busy)
 }
 
 /// The point regions of order-0 subgraphs.
 fn terminal_points(problem: &Problem) -> Vec<P2> {
-    let far = View {
-        x0: -FAR,
-        x1: FAR,
-        y0: -FAR,
-        y1: FAR,
-    };
+    let far = View { x0: -FAR, x1: FAR, y0: -FAR, y1: FAR };
     regions(problem)
         .filter(|(g, _, _)| problem.subgraphs[*g].order == 0)
         .filter_map(|(_, _, set)| match shape(set, &far) {
@@ -202,12 +175,7 @@ fn terminal_points(problem: &Problem) -> Vec<P2> {
 }
 
 /// Regions of subgraphs of order ≥ 1 as translucent polygons, the path's ones stronger.
-fn draw_regions(
-    chart: &mut Chart,
-    problem: &Problem,
-    result: &PlanResult,
-    view: &View,
-) -> DrawResult {
+fn draw_regions(chart: &mut Chart, problem: &Problem, result: &PlanResult, view: &View) -> DrawResult {
     let mut labeled = vec![false; problem.subgraphs.len()];
     for (g, r, set) in regions(problem) {
         if problem.subgraphs[g].order == 0 {
@@ -220,10 +188,7 @@ fn draw_regions(
         let pts = s.points().to_vec();
         if pts.len() >= 3 {
             let anno = chart
-                .draw_series(std::iter::once(Polygon::new(
-                    pts.clone(),
-                    color.mix(fill).filled(),
-                )))
+                .draw_series(std::iter::once(Polygon::new(pts.clone(), color.mix(fill).filled())))
                 .map_err(errs)?;
             if !labeled[g] {
                 labeled[g] = true;
@@ -242,19 +207,15 @@ fn draw_regions(
 fn draw_outline(chart: &mut Chart, pts: &[P2], style: ShapeStyle) -> DrawResult {
     match pts {
         [] => Ok(()),
-        [p] => chart
-            .draw_series(std::iter::once(Circle::new(*p, 3, style.filled())))
-            .map(|_| ())
-            .map_err(errs),
+        [p] => {
+            chart.draw_series(std::iter::once(Circle::new(*p, 3, style.filled()))).map(|_| ()).map_err(errs)
+        }
         _ => {
             let mut closed = pts.to_vec();
             if pts.len() >= 3 {
                 closed.push(pts[0]);
             }
-            chart
-                .draw_series(std::iter::once(PathElement::new(closed, style)))
-                .map(|_| ())
-                .map_err(errs)
+            chart.draw_series(std::iter::once(PathElement::new(closed, style))).map(|_| ()).map_err(errs)
         }
     }
 }
@@ -270,16 +231,12 @@ fn draw_obstacles(chart: &mut Chart, problem: &Problem, view: &View) -> DrawResu
         let pts = s.points().to_vec();
         if pts.len() >= 3 {
             let anno = chart
-                .draw_series(std::iter::once(Polygon::new(
-                    pts.clone(),
-                    gray.mix(0.85).filled(),
-                )))
+                .draw_series(std::iter::once(Polygon::new(pts.clone(), gray.mix(0.85).filled())))
                 .map_err(errs)?;
             if !labeled {
                 labeled = true;
-                anno.label("obstacles").legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 5), (x + 14, y + 5)], gray.filled())
-                });
+                anno.label("obstacles")
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], gray.filled()));
             }
         }
         draw_outline(chart, &pts, gray.stroke_width(1))?;
@@ -296,12 +253,8 @@ fn draw_terminals(chart: &mut Chart, problem: &Problem, view: &View) -> DrawResu
         let color = terminal_color(problem, g);
         match shape(set, view) {
             Some(Shape::Dot(p)) => {
-                chart
-                    .draw_series(std::iter::once(Circle::new(p, 6, color.filled())))
-                    .map_err(errs)?;
-                chart
-                    .draw_series(std::iter::once(Circle::new(p, 6, BLACK.stroke_width(1))))
-                    .map_err(errs)?;
+                chart.draw_series(std::iter::once(Circle::new(p, 6, color.filled()))).map_err(errs)?;
+                chart.draw_series(std::iter::once(Circle::new(p, 6, BLACK.stroke_width(1)))).map_err(errs)?;
             }
             Some(Shape::Polygon(pts)) => draw_outline(chart, &pts, color.stroke_width(2))?,
             None => {}
@@ -316,9 +269,7 @@ fn draw_trajectory(chart: &mut Chart, traj: &Trajectory) -> DrawResult {
     for (i, pts) in control_polygons(traj).into_iter().enumerate() {
         let line = DashedLineSeries::new(pts.clone(), 5, 4, ctrl.mix(0.6).stroke_width(1));
         chart.draw_series(line).map_err(errs)?;
-        let marks = pts
-            .into_iter()
-            .map(|p| Circle::new(p, 3, ctrl.stroke_width(1)));
+        let marks = pts.into_iter().map(|p| Circle::new(p, 3, ctrl.stroke_width(1)));
         let anno = chart.draw_series(marks).map_err(errs)?;
         if i == 0 {
             anno.label("control points")
@@ -327,13 +278,10 @@ fn draw_trajectory(chart: &mut Chart, traj: &Trajectory) -> DrawResult {
     }
     let curve = RGBColor(20, 40, 140);
     for (i, run) in curve_runs(traj).into_iter().enumerate() {
-        let anno = chart
-            .draw_series(LineSeries::new(run, curve.stroke_width(2)))
-            .map_err(errs)?;
+        let anno = chart.draw_series(LineSeries::new(run, curve.stroke_width(2))).map_err(errs)?;
         if i == 0 {
-            anno.label("q(t)").legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 14, y)], curve.stroke_width(2))
-            });
+            anno.label("q(t)")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], curve.stroke_width(2)));
         }
     }
     Ok(())

@@ -11,10 +11,7 @@ fn v(x: &[f64]) -> DVector<f64> {
 }
 
 fn bx(lb: &[f64], ub: &[f64]) -> ConvexSet {
-    ConvexSet::Box(AxisBox {
-        lb: v(lb),
-        ub: v(ub),
-    })
+    ConvexSet::Box(AxisBox { lb: v(lb), ub: v(ub) })
 }
 
 fn sub(name: &str, order: usize, regions: Vec<ConvexSet>, vmax: Option<f64>) -> Subgraph {
@@ -82,45 +79,17 @@ fn two_d_case() -> (Problem, PlanResult) {
         a: DMatrix::from_row_slice(3, 2, &[-1.0, 0.0, 0.0, -1.0, 1.0, 1.0]),
         b: v(&[-2.2, 0.0, 3.4]),
     };
-    let regions = vec![
-        bx(&[0.0, 0.0], &[2.0, 1.0]),
-        bx(&[1.2, 0.0], &[2.0, 3.0]),
-        ConvexSet::HPolytope(tri),
-    ];
+    let regions = vec![bx(&[0.0, 0.0], &[2.0, 1.0]), bx(&[1.2, 0.0], &[2.0, 3.0]), ConvexSet::HPolytope(tri)];
     let subs = vec![
         sub("source", 0, vec![ConvexSet::Point(v(&[0.4, 0.5]))], None),
         sub("free space", 3, regions, Some(1.5)),
-        sub(
-            "target",
-            0,
-            vec![
-                ConvexSet::Point(v(&[1.6, 2.7])),
-                bx(&[1.35, 2.5], &[1.85, 2.9]),
-            ],
-            None,
-        ),
+        sub("target", 0, vec![ConvexSet::Point(v(&[1.6, 2.7])), bx(&[1.35, 2.5], &[1.85, 2.9])], None),
     ];
-    let obstacle = ConvexSet::Box(AxisBox {
-        lb: v(&[0.0, 1.3]),
-        ub: v(&[0.9, 2.5]),
-    });
-    let ball = Obstacle::Ball {
-        center: v(&[2.8, 2.3]),
-        radius: 0.3,
-    };
+    let obstacle = ConvexSet::Box(AxisBox { lb: v(&[0.0, 1.3]), ub: v(&[0.9, 2.5]) });
+    let ball = Obstacle::Ball { center: v(&[2.8, 2.3]), radius: 0.3 };
     let p = problem(2, subs, vec![Obstacle::Polytope(obstacle), ball]);
-    let s0 = segment(
-        0,
-        0.0,
-        1.2,
-        &[&[0.4, 0.5], &[0.9, 0.5], &[1.4, 0.5], &[1.6, 0.8]],
-    );
-    let s1 = segment(
-        1,
-        1.2,
-        1.5,
-        &[&[1.6, 0.8], &[1.8, 1.1], &[1.6, 2.0], &[1.6, 2.7]],
-    );
+    let s0 = segment(0, 0.0, 1.2, &[&[0.4, 0.5], &[0.9, 0.5], &[1.4, 0.5], &[1.6, 0.8]]);
+    let s1 = segment(1, 1.2, 1.5, &[&[1.6, 0.8], &[1.8, 1.1], &[1.6, 2.0], &[1.6, 2.7]]);
     (p, solved(vec![s0, s1], vec![(1, 0), (1, 1)]))
 }
 
@@ -136,53 +105,24 @@ fn two_d_scene_and_time_panels() {
     render_svg(&p, &r, &path).unwrap();
     let svg = std::fs::read_to_string(&path).unwrap();
     assert!(svg.contains("<svg"));
-    assert!(
-        svg.contains("<polyline") || svg.contains("<path"),
-        "no line element"
-    );
+    assert!(svg.contains("<polyline") || svg.contains("<path"), "no line element");
     assert!(svg.contains("<polygon"), "regions are polygons");
-    assert!(
-        svg.contains("<circle"),
-        "points and control points are circles"
-    );
+    assert!(svg.contains("<circle"), "points and control points are circles");
     for text in ["q̇(t)", "q̈(t)", "t [s]", "free space", "GCS plan: solved"] {
         assert!(svg.contains(text), "missing text {text}");
     }
-    assert!(
-        svg_height(&svg) > TITLE_H + 2 * PANEL_H,
-        "scene panel present"
-    );
+    assert!(svg_height(&svg) > TITLE_H + 2 * PANEL_H, "scene panel present");
 }
 
 #[test]
 fn three_d_gives_only_time_panels() {
     let subs = vec![
-        sub(
-            "source",
-            0,
-            vec![ConvexSet::Point(v(&[0.0, 0.0, 0.0]))],
-            None,
-        ),
-        sub(
-            "boxes",
-            2,
-            vec![bx(&[-1.0, -1.0, -1.0], &[1.0, 1.0, 1.0])],
-            Some(2.0),
-        ),
-        sub(
-            "target",
-            0,
-            vec![ConvexSet::Point(v(&[1.0, 1.0, 1.0]))],
-            None,
-        ),
+        sub("source", 0, vec![ConvexSet::Point(v(&[0.0, 0.0, 0.0]))], None),
+        sub("boxes", 2, vec![bx(&[-1.0, -1.0, -1.0], &[1.0, 1.0, 1.0])], Some(2.0)),
+        sub("target", 0, vec![ConvexSet::Point(v(&[1.0, 1.0, 1.0]))], None),
     ];
     let p = problem(3, subs, Vec::new());
-    let s0 = segment(
-        0,
-        0.0,
-        2.0,
-        &[&[0.0, 0.0, 0.0], &[0.5, 0.0, 0.5], &[1.0, 1.0, 1.0]],
-    );
+    let s0 = segment(0, 0.0, 2.0, &[&[0.0, 0.0, 0.0], &[0.5, 0.0, 0.5], &[1.0, 1.0, 1.0]]);
     let svg = render_svg_string(&p, &solved(vec![s0], vec![(1, 0)])).unwrap();
     assert_eq!(svg_height(&svg), TITLE_H + 2 * PANEL_H);
     assert!(svg.contains("q̇(t)") && svg.contains("q̈(t)"));
@@ -207,16 +147,10 @@ fn failure_draws_scene_or_message() {
 fn degenerate_input_does_not_panic() {
     let (mut p, _) = two_d_case();
     // an unbounded region, a region of the wrong dimension, a bad ball, an out-of-range path
-    let half = HPolytope {
-        a: DMatrix::from_row_slice(1, 2, &[1.0, 1.0]),
-        b: v(&[5.0]),
-    };
+    let half = HPolytope { a: DMatrix::from_row_slice(1, 2, &[1.0, 1.0]), b: v(&[5.0]) };
     p.subgraphs[1].regions.push(ConvexSet::HPolytope(half));
     p.subgraphs[1].regions.push(bx(&[0.0], &[1.0]));
-    p.obstacles.push(Obstacle::Ball {
-        center: v(&[1.0, 1.0]),
-        radius: f64::NAN,
-    });
+    p.obstacles.push(Obstacle::Ball { center: v(&[1.0, 1.0]), radius: f64::NAN });
     let nan = segment(0, 0.0, 1.0, &[&[f64::NAN, 0.0], &[1.0, 1.0]]);
     let zero = segment(1, 1.0, 0.0, &[&[1.0, 1.0], &[1.0, 2.0]]);
     let wrong_dim = segment(1, 1.0, 1.0, &[&[1.0, 1.0, 1.0], &[1.0, 2.0, 1.0]]);

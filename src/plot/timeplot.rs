@@ -46,22 +46,14 @@ fn sample(traj: &Trajectory, k: usize, n: usize) -> Runs {
 
 /// The bounds of order `k` shared by every subgraph the trajectory passes through, if they
 /// are the same everywhere (velocity bounds for k = 1, derivative bounds otherwise).
-fn uniform_bounds<'p>(
-    problem: &'p Problem,
-    traj: &Trajectory,
-    k: usize,
-    n: usize,
-) -> Option<&'p Bounds> {
+fn uniform_bounds<'p>(problem: &'p Problem, traj: &Trajectory, k: usize, n: usize) -> Option<&'p Bounds> {
     let mut found: Option<&Bounds> = None;
     for seg in &traj.segments {
         let sub = problem.subgraphs.get(seg.subgraph)?;
         let b = if k == 1 {
             sub.velocity_bounds.as_ref()
         } else {
-            sub.derivative_bounds
-                .iter()
-                .find(|d| d.order == k)
-                .map(|d| &d.bounds)
+            sub.derivative_bounds.iter().find(|d| d.order == k).map(|d| &d.bounds)
         }?;
         match found {
             Some(f) if f != b => return None,
@@ -88,10 +80,7 @@ fn coord_color(i: usize) -> RGBColor {
 
 /// Subscript digits of `i`.
 fn subscript(i: usize) -> String {
-    i.to_string()
-        .chars()
-        .map(|c| char::from_u32(0x2080 + c.to_digit(10).unwrap_or(0)).unwrap_or(c))
-        .collect()
+    i.to_string().chars().map(|c| char::from_u32(0x2080 + c.to_digit(10).unwrap_or(0)).unwrap_or(c)).collect()
 }
 
 /// Horizontal bound lines `(value, coordinate or None for all)`: those within `reach` of
@@ -120,28 +109,15 @@ fn bound_lines(bounds: Option<&Bounds>, reach: f64) -> (Vec<(f64, Option<usize>)
 }
 
 /// Draws the panel of `dᵏq/dtᵏ` titled by `name` (e.g. `"q̇"`).
-pub(super) fn draw(
-    area: &Area,
-    problem: &Problem,
-    traj: &Trajectory,
-    k: usize,
-    name: &str,
-) -> DrawResult {
+pub(super) fn draw(area: &Area, problem: &Problem, traj: &Trajectory, k: usize, name: &str) -> DrawResult {
     let n = traj.dim();
     let runs = sample(traj, k, n);
     let title = format!("{name}(t)");
     if runs.is_empty() {
-        return super::draw_message(
-            area,
-            &title,
-            "no segment with positive duration and finite values",
-        );
+        return super::draw_message(area, &title, "no segment with positive duration and finite values");
     }
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let values = runs
-        .iter()
-        .flatten()
-        .flat_map(|(_, v)| v.iter().copied().chain(std::iter::once(norm(v))));
+    let values = runs.iter().flatten().flat_map(|(_, v)| v.iter().copied().chain(std::iter::once(norm(v))));
     let (mut lo, mut hi) = values.fold((0.0f64, 0.0f64), |(lo, hi), x| (lo.min(x), hi.max(x)));
     let reach = BOUND_REACH * lo.abs().max(hi.abs()).max(1e-9);
     let (lines, beyond) = bound_lines(uniform_bounds(problem, traj, k, n), reach);
@@ -149,11 +125,8 @@ pub(super) fn draw(
         (lo, hi) = (lo.min(x), hi.max(x));
     }
     let span = hi - lo;
-    let pad = if span > 1e-9 * (1.0 + hi.abs().max(lo.abs())) {
-        0.06 * span
-    } else {
-        0.5 * hi.abs().max(1.0)
-    };
+    let pad =
+        if span > 1e-9 * (1.0 + hi.abs().max(lo.abs())) { 0.06 * span } else { 0.5 * hi.abs().max(1.0) };
     let caption = match beyond {
         Some(m) => format!("{title}   (bounds up to ±{m:.3} off scale)"),
         None => title.clone(),
@@ -161,9 +134,7 @@ pub(super) fn draw(
     let (t0, t1) = runs
         .iter()
         .flatten()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (t, _)| {
-            (a.min(*t), b.max(*t))
-        });
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (t, _)| (a.min(*t), b.max(*t)));
     let t1 = if t1 > t0 { t1 } else { t0 + 1.0 };
 
     let mut chart = ChartBuilder::on(area)
@@ -176,28 +147,17 @@ pub(super) fn draw(
     draw_mesh(&mut chart, "t [s]", &title)?;
 
     let boundary = RGBColor(170, 170, 170).stroke_width(1);
-    for seg in traj
-        .segments
-        .iter()
-        .take(traj.segments.len().saturating_sub(1))
-    {
+    for seg in traj.segments.iter().take(traj.segments.len().saturating_sub(1)) {
         let t = seg.t_end();
         if t > t0 && t < t1 {
             let pts = vec![(t, lo - pad), (t, hi + pad)];
-            chart
-                .draw_series(std::iter::once(PathElement::new(pts, boundary)))
-                .map_err(errs)?;
+            chart.draw_series(std::iter::once(PathElement::new(pts, boundary))).map_err(errs)?;
         }
     }
     for (i, &(x, coord)) in lines.iter().enumerate() {
         let color = coord.map(coord_color).unwrap_or(RGBColor(80, 80, 80));
         let anno = chart
-            .draw_series(DashedLineSeries::new(
-                vec![(t0, x), (t1, x)],
-                6,
-                4,
-                color.stroke_width(1),
-            ))
+            .draw_series(DashedLineSeries::new(vec![(t0, x), (t1, x)], 6, 4, color.stroke_width(1)))
             .map_err(errs)?;
         if i == 0 {
             anno.label("bounds").legend(move |(x, y)| {
@@ -213,21 +173,11 @@ pub(super) fn draw(
         let label = format!("{name}{}", subscript(c));
         draw_runs(&mut chart, &runs, |v| v[c], color.stroke_width(2), &label)?;
     }
-    draw_runs(
-        &mut chart,
-        &runs,
-        norm,
-        BLACK.mix(0.55).stroke_width(1),
-        &format!("‖{name}‖"),
-    )?;
+    draw_runs(&mut chart, &runs, norm, BLACK.mix(0.55).stroke_width(1), &format!("‖{name}‖"))?;
     let busy: Vec<(f64, f64)> = runs
         .iter()
         .flatten()
-        .flat_map(|(t, v)| {
-            v.iter()
-                .map(|&x| (*t, x))
-                .chain(std::iter::once((*t, norm(v))))
-        })
+        .flat_map(|(t, v)| v.iter().map(|&x| (*t, x)).chain(std::iter::once((*t, norm(v)))))
         .collect();
     draw_legend(&mut chart, &busy)
 }
@@ -242,12 +192,9 @@ fn draw_runs(
 ) -> DrawResult {
     for (i, run) in runs.iter().enumerate() {
         let pts: Vec<(f64, f64)> = run.iter().map(|(t, v)| (*t, f(v))).collect();
-        let anno = chart
-            .draw_series(LineSeries::new(pts, style))
-            .map_err(errs)?;
+        let anno = chart.draw_series(LineSeries::new(pts, style)).map_err(errs)?;
         if i == 0 {
-            anno.label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
+            anno.label(label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
         }
     }
     Ok(())

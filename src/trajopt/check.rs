@@ -37,9 +37,7 @@ struct Checker<'a> {
 pub fn set_violation(set: &ConvexSet, x: &DVector<f64>) -> f64 {
     match set {
         ConvexSet::Point(p) => (x - p).amax(),
-        ConvexSet::Box(b) => (0..x.len())
-            .map(|j| (b.lb[j] - x[j]).max(x[j] - b.ub[j]))
-            .fold(0.0, f64::max),
+        ConvexSet::Box(b) => (0..x.len()).map(|j| (b.lb[j] - x[j]).max(x[j] - b.ub[j])).fold(0.0, f64::max),
         ConvexSet::HPolytope(h) => (0..h.a.nrows())
             .map(|i| {
                 let row = h.a.row(i);
@@ -84,12 +82,11 @@ impl Checker<'_> {
             let x = d.eval(s as f64 / SAMPLES_PER_SEGMENT as f64) / scale;
             worst_sample = worst_sample.max(bound_violation(b, &x));
         }
-        self.metric(
-            &format!("{what}_bound_excess_rel"),
-            worst_cp.max(worst_sample),
-        );
+        self.metric(&format!("{what}_bound_excess_rel"), worst_cp.max(worst_sample));
         if worst_sample > BOUND_TOL {
-            self.fail(format!("segment {i}: {what} exceeds its bound by {worst_sample:.3e} (relative) at a sample"));
+            self.fail(format!(
+                "segment {i}: {what} exceeds its bound by {worst_sample:.3e} (relative) at a sample"
+            ));
         } else if worst_cp > BOUND_TOL {
             self.fail(format!(
                 "segment {i}: {what} control points exceed the bound by {worst_cp:.3e} (relative)"
@@ -99,16 +96,10 @@ impl Checker<'_> {
 
     fn segment(&mut self, i: usize, seg: &Segment) {
         let Some(g) = self.p.subgraphs.get(seg.subgraph) else {
-            return self.fail(format!(
-                "segment {i}: subgraph index {} does not exist",
-                seg.subgraph
-            ));
+            return self.fail(format!("segment {i}: subgraph index {} does not exist", seg.subgraph));
         };
         let Some(region) = g.regions.get(seg.region) else {
-            return self.fail(format!(
-                "segment {i}: region {} not in subgraph '{}'",
-                seg.region, g.name
-            ));
+            return self.fail(format!("segment {i}: region {} not in subgraph '{}'", seg.region, g.name));
         };
         if seg.curve.order() != g.order || seg.curve.dim() != self.p.dimension {
             return self.fail(format!(
@@ -120,16 +111,11 @@ impl Checker<'_> {
             ));
         }
         if !seg.curve.control_points.iter().all(|v| v.is_finite()) || !seg.duration.is_finite() {
-            return self.fail(format!(
-                "segment {i}: non-finite control points or duration"
-            ));
+            return self.fail(format!("segment {i}: non-finite control points or duration"));
         }
         let h_tol = 1e-7 * g.h_max.max(1.0);
         if seg.duration < g.h_min - h_tol || seg.duration > g.h_max + h_tol || seg.duration <= 0.0 {
-            self.fail(format!(
-                "segment {i}: duration {} outside [{}, {}]",
-                seg.duration, g.h_min, g.h_max
-            ));
+            self.fail(format!("segment {i}: duration {} outside [{}, {}]", seg.duration, g.h_min, g.h_max));
         }
         let worst = (0..=g.order)
             .map(|c| set_violation(region, &seg.curve.control_points.column(c).clone_owned()))
@@ -145,13 +131,7 @@ impl Checker<'_> {
             self.derivative_bounds(i, seg, 1, v, "velocity");
         }
         for db in &g.derivative_bounds {
-            self.derivative_bounds(
-                i,
-                seg,
-                db.order,
-                &db.bounds,
-                &format!("derivative{}", db.order),
-            );
+            self.derivative_bounds(i, seg, db.order, &db.bounds, &format!("derivative{}", db.order));
         }
     }
 
@@ -167,9 +147,7 @@ impl Checker<'_> {
             let gap = Self::gap(a, b, order);
             self.metric(&format!("C{order}_gap_rel"), gap);
             if gap > CONTINUITY_TOL {
-                self.fail(format!(
-                    "joint {i}: derivative {order} jumps by {gap:.3e} (relative)"
-                ));
+                self.fail(format!("joint {i}: derivative {order} jumps by {gap:.3e} (relative)"));
             }
         }
     }
@@ -183,19 +161,14 @@ impl Checker<'_> {
             let rel = d.amax() / scale;
             self.metric(&format!("zero_derivative{k}_rel"), rel);
             if rel > BOUND_TOL {
-                self.fail(format!(
-                    "{what}: derivative {k} is {:.3e}, not zero",
-                    d.amax()
-                ));
+                self.fail(format!("{what}: derivative {k} is {:.3e}, not zero", d.amax()));
             }
         }
         if let Some(b) = &c.velocity_bounds {
             let v = seg.derivative_at(1, s);
             let ex = bound_violation(b, &v);
             if ex > BOUND_TOL {
-                self.fail(format!(
-                    "{what}: joint velocity exceeds the bound by {ex:.3e} (relative)"
-                ));
+                self.fail(format!("{what}: joint velocity exceeds the bound by {ex:.3e} (relative)"));
             }
         }
     }
@@ -204,21 +177,14 @@ impl Checker<'_> {
         if let Some(s) = &c.subspace {
             let v = set_violation(s, x);
             if v > SET_TOL {
-                self.fail(format!(
-                    "{what}: joint point is {v:.3e} outside the connection's subspace"
-                ));
+                self.fail(format!("{what}: joint point is {v:.3e} outside the connection's subspace"));
             }
         }
     }
 
     /// Connections usable to go from subgraph `a` to subgraph `b` through `x`: direct, or via a
     /// point subgraph that contains `x`.
-    fn route<'p>(
-        p: &'p Problem,
-        a: usize,
-        b: usize,
-        x: &DVector<f64>,
-    ) -> Option<Vec<&'p Connection>> {
+    fn route<'p>(p: &'p Problem, a: usize, b: usize, x: &DVector<f64>) -> Option<Vec<&'p Connection>> {
         if let Some(c) = p.connections.iter().find(|c| c.from == a && c.to == b) {
             return Some(vec![c]);
         }
@@ -282,23 +248,18 @@ impl Checker<'_> {
     /// The start (or end) of the trajectory must be reachable from (to) the source (target).
     fn terminal(&mut self, seg: &Segment, is_start: bool) {
         let p = self.p;
-        let (gi, s, what) = if is_start {
-            (p.source, 0.0, "start")
-        } else {
-            (p.target, 1.0, "end")
-        };
+        let (gi, s, what) = if is_start { (p.source, 0.0, "start") } else { (p.target, 1.0, "end") };
         let x = seg.curve.eval(s);
         if seg.subgraph == gi {
             return;
         }
         let g = &p.subgraphs[gi];
-        let inside = g
-            .regions
-            .iter()
-            .map(|r| set_violation(r, &x))
-            .fold(f64::INFINITY, f64::min);
+        let inside = g.regions.iter().map(|r| set_violation(r, &x)).fold(f64::INFINITY, f64::min);
         if g.order != 0 || inside > SET_TOL {
-            return self.fail(format!("{what}: trajectory {what} is not in the {what} subgraph '{}' (distance {inside:.3e})", g.name));
+            return self.fail(format!(
+                "{what}: trajectory {what} is not in the {what} subgraph '{}' (distance {inside:.3e})",
+                g.name
+            ));
         }
         let conn = p.connections.iter().find(|c| {
             if is_start {
@@ -329,9 +290,8 @@ impl Checker<'_> {
                 Some(step) if step > 0.0 => {
                     let len: f64 = (0..seg.curve.order())
                         .map(|k| {
-                            (seg.curve.control_points.column(k + 1)
-                                - seg.curve.control_points.column(k))
-                            .norm()
+                            (seg.curve.control_points.column(k + 1) - seg.curve.control_points.column(k))
+                                .norm()
                         })
                         .sum();
                     ((len / step).ceil() as usize).clamp(2, 10_000)
@@ -363,9 +323,7 @@ pub fn obstacle_distance_lower_bound(o: &Obstacle, x: &DVector<f64>) -> f64 {
         Obstacle::Polytope(set) => match set {
             ConvexSet::Point(p) => (x - p).norm(),
             ConvexSet::Box(b) => {
-                let out = DVector::from_fn(x.len(), |j, _| {
-                    (b.lb[j] - x[j]).max(x[j] - b.ub[j]).max(0.0)
-                });
+                let out = DVector::from_fn(x.len(), |j, _| (b.lb[j] - x[j]).max(x[j] - b.ub[j]).max(0.0));
                 if out.amax() > 0.0 {
                     out.norm()
                 } else {
@@ -379,10 +337,7 @@ pub fn obstacle_distance_lower_bound(o: &Obstacle, x: &DVector<f64>) -> f64 {
 
 /// Checks `traj` against every constraint of `p`.
 pub fn check_trajectory(p: &Problem, traj: &Trajectory) -> CheckReport {
-    let mut c = Checker {
-        p,
-        report: CheckReport::default(),
-    };
+    let mut c = Checker { p, report: CheckReport::default() };
     if traj.segments.is_empty() {
         c.fail("trajectory has no segments".into());
     }

@@ -11,13 +11,8 @@ use crate::geometry::ConvexSet;
 pub fn point_in_set(set: &ConvexSet, var: impl Fn(usize) -> usize) -> Vec<Constraint> {
     match set {
         ConvexSet::Point(p) => {
-            let rows = (0..p.len())
-                .map(|j| AffineExpr::new(vec![(var(j), 1.0)], -p[j]))
-                .collect();
-            vec![Constraint {
-                cone: ConeType::Zero,
-                rows,
-            }]
+            let rows = (0..p.len()).map(|j| AffineExpr::new(vec![(var(j), 1.0)], -p[j])).collect();
+            vec![Constraint { cone: ConeType::Zero, rows }]
         }
         ConvexSet::Box(b) => {
             let mut rows = Vec::with_capacity(2 * b.lb.len());
@@ -29,10 +24,7 @@ pub fn point_in_set(set: &ConvexSet, var: impl Fn(usize) -> usize) -> Vec<Constr
                     rows.push(AffineExpr::new(vec![(var(j), -1.0)], b.ub[j]));
                 }
             }
-            vec![Constraint {
-                cone: ConeType::Nonneg,
-                rows,
-            }]
+            vec![Constraint { cone: ConeType::Nonneg, rows }]
         }
         ConvexSet::HPolytope(h) => {
             let rows = (0..h.a.nrows())
@@ -44,19 +36,14 @@ pub fn point_in_set(set: &ConvexSet, var: impl Fn(usize) -> usize) -> Vec<Constr
                     AffineExpr::new(terms, h.b[i])
                 })
                 .collect();
-            vec![Constraint {
-                cone: ConeType::Nonneg,
-                rows,
-            }]
+            vec![Constraint { cone: ConeType::Nonneg, rows }]
         }
     }
 }
 
 /// Every control point of the segment in `region` (the whole curve then stays inside it).
 pub fn control_points_in_region(l: &Layout, region: &ConvexSet) -> Vec<Constraint> {
-    (0..=l.order)
-        .flat_map(|k| point_in_set(region, |j| l.r(k, j)))
-        .collect()
+    (0..=l.order).flat_map(|k| point_in_set(region, |j| l.r(k, j))).collect()
 }
 
 /// `h_min ≤ h ≤ h_max`.
@@ -65,21 +52,11 @@ pub fn duration_bounds(l: &Layout, h_min: f64, h_max: f64) -> Constraint {
     if h_max.is_finite() {
         rows.push(AffineExpr::new(vec![(l.h(), -1.0)], h_max));
     }
-    Constraint {
-        cone: ConeType::Nonneg,
-        rows,
-    }
+    Constraint { cone: ConeType::Nonneg, rows }
 }
 
 /// `lb·h·s ≤ e ≤ ub·h·s` for a derivative control point expression `e` (rows appended).
-fn scaled_bounds_rows(
-    rows: &mut Vec<AffineExpr>,
-    e: AffineExpr,
-    h: usize,
-    lb: f64,
-    ub: f64,
-    s: f64,
-) {
+fn scaled_bounds_rows(rows: &mut Vec<AffineExpr>, e: AffineExpr, h: usize, lb: f64, ub: f64, s: f64) {
     if ub.is_finite() {
         let mut t: Vec<_> = e.terms.iter().map(|&(i, c)| (i, -c)).collect();
         t.push((h, ub * s));
@@ -104,66 +81,32 @@ pub fn derivative_bound_surrogate(l: &Layout, order: usize, b: &Bounds, h0: f64)
         let s = h0.powi(order as i32 - 1);
         for i in 0..=l.order - order {
             for j in 0..l.n {
-                scaled_bounds_rows(
-                    &mut rows,
-                    l.derivative_cp(order, i, j, 1.0),
-                    l.h(),
-                    b.lb[j],
-                    b.ub[j],
-                    s,
-                );
+                scaled_bounds_rows(&mut rows, l.derivative_cp(order, i, j, 1.0), l.h(), b.lb[j], b.ub[j], s);
             }
         }
     }
-    Constraint {
-        cone: ConeType::Nonneg,
-        rows,
-    }
+    Constraint { cone: ConeType::Nonneg, rows }
 }
 
 /// Velocity bounds at one end of a segment: `r'(end) ∈ h·[lb, ub]`.
 pub fn endpoint_velocity_bounds(l: &Layout, at_end: bool, b: &Bounds) -> Constraint {
     let mut rows = Vec::new();
     for j in 0..l.n {
-        scaled_bounds_rows(
-            &mut rows,
-            l.derivative_at(1, at_end, j, 1.0),
-            l.h(),
-            b.lb[j],
-            b.ub[j],
-            1.0,
-        );
+        scaled_bounds_rows(&mut rows, l.derivative_at(1, at_end, j, 1.0), l.h(), b.lb[j], b.ub[j], 1.0);
     }
-    Constraint {
-        cone: ConeType::Nonneg,
-        rows,
-    }
+    Constraint { cone: ConeType::Nonneg, rows }
 }
 
 /// C0 across an edge: the last point of `u` equals the first point of `v`.
 pub fn position_continuity(u: &Layout, v: &Layout) -> Constraint {
     let rows = (0..u.n)
-        .map(|j| {
-            AffineExpr::new(
-                vec![(u.endpoint(true, j), 1.0), (v.endpoint(false, j), -1.0)],
-                0.0,
-            )
-        })
+        .map(|j| AffineExpr::new(vec![(u.endpoint(true, j), 1.0), (v.endpoint(false, j), -1.0)], 0.0))
         .collect();
-    Constraint {
-        cone: ConeType::Zero,
-        rows,
-    }
+    Constraint { cone: ConeType::Zero, rows }
 }
 
 /// The continuity surrogate `r_u⁽ᴺ⁾(1)·h0_v^N = r_v⁽ᴺ⁾(0)·h0_u^N` for N = 1..=k (eq. 3.14).
-pub fn continuity_surrogate(
-    u: &Layout,
-    v: &Layout,
-    k: usize,
-    h0_u: f64,
-    h0_v: f64,
-) -> Option<Constraint> {
+pub fn continuity_surrogate(u: &Layout, v: &Layout, k: usize, h0_u: f64, h0_v: f64) -> Option<Constraint> {
     let mut rows = Vec::new();
     for order in 1..=k.min(u.order).min(v.order) {
         let (su, sv) = (h0_v.powi(order as i32), h0_u.powi(order as i32));
@@ -173,10 +116,7 @@ pub fn continuity_surrogate(
             rows.push(e);
         }
     }
-    (!rows.is_empty()).then_some(Constraint {
-        cone: ConeType::Zero,
-        rows,
-    })
+    (!rows.is_empty()).then_some(Constraint { cone: ConeType::Zero, rows })
 }
 
 /// `r⁽ᴺ⁾ = 0` at one end for N = 1..=k (q's derivatives vanish there since h > 0).
@@ -184,8 +124,5 @@ pub fn zero_derivatives(l: &Layout, at_end: bool, k: usize) -> Option<Constraint
     let rows: Vec<_> = (1..=k.min(l.order))
         .flat_map(|order| (0..l.n).map(move |j| l.derivative_at(order, at_end, j, 1.0)))
         .collect();
-    (!rows.is_empty()).then_some(Constraint {
-        cone: ConeType::Zero,
-        rows,
-    })
+    (!rows.is_empty()).then_some(Constraint { cone: ConeType::Zero, rows })
 }

@@ -19,10 +19,7 @@ pub fn segment_costs(l: &Layout, w: &CostWeights) -> Vec<Cost> {
         for k in 0..l.order {
             let rows = (0..l.n)
                 .map(|j| {
-                    AffineExpr::new(
-                        vec![(l.r(k + 1, j), w.path_length), (l.r(k, j), -w.path_length)],
-                        0.0,
-                    )
+                    AffineExpr::new(vec![(l.r(k + 1, j), w.path_length), (l.r(k, j), -w.path_length)], 0.0)
                 })
                 .collect();
             costs.push(Cost::Norm(rows));
@@ -53,8 +50,5 @@ pub fn derivative_regularization(l: &Layout, n: usize, c: f64) -> Option<Cost> {
             num.push(AffineExpr::new(terms, 0.0));
         }
     }
-    Some(Cost::QuadOverLin {
-        num,
-        den: AffineExpr::new(vec![(l.h(), 1.0)], 0.0),
-    })
+    Some(Cost::QuadOverLin { num, den: AffineExpr::new(vec![(l.h(), 1.0)], 0.0) })
 }

@@ -62,25 +62,16 @@ pub fn series_stages(p: &Problem) -> Option<Vec<Stage>> {
     // side is never re-entered from the "after" side.
     let mut cuts: Vec<(usize, Vec<bool>)> = Vec::new();
     for (ci, c) in p.connections.iter().enumerate() {
-        if pinned_point(c).is_none()
-            || p.subgraphs[c.from].order == 0
-            || p.subgraphs[c.to].order == 0
-        {
+        if pinned_point(c).is_none() || p.subgraphs[c.from].order == 0 || p.subgraphs[c.to].order == 0 {
             continue;
         }
         let before = reachable(p, Some(ci));
         if before[p.target] || !before[c.from] {
             continue;
         }
-        let reenters = p
-            .connections
-            .iter()
-            .any(|d| !before[d.from] && before[d.to]);
-        let leaves = p
-            .connections
-            .iter()
-            .enumerate()
-            .any(|(di, d)| di != ci && before[d.from] && !before[d.to]);
+        let reenters = p.connections.iter().any(|d| !before[d.from] && before[d.to]);
+        let leaves =
+            p.connections.iter().enumerate().any(|(di, d)| di != ci && before[d.from] && !before[d.to]);
         if !reenters && !leaves {
             cuts.push((ci, before));
         }
@@ -100,12 +91,7 @@ pub fn series_stages(p: &Problem) -> Option<Vec<Stage>> {
                 in_upper && !in_lower
             })
             .collect();
-        stages.push(make_stage(
-            p,
-            &inside,
-            prev.as_ref().map(|(c, _)| *c),
-            cuts.get(k).map(|(c, _)| *c),
-        ));
+        stages.push(make_stage(p, &inside, prev.as_ref().map(|(c, _)| *c), cuts.get(k).map(|(c, _)| *c)));
         if k < cuts.len() {
             prev = Some(cuts[k].clone());
         }
@@ -128,33 +114,17 @@ fn make_stage(p: &Problem, inside: &[bool], entry: Option<usize>, exit: Option<u
         .connections
         .iter()
         .filter(|c| inside[c.from] && inside[c.to])
-        .map(|c| Connection {
-            from: index[c.from],
-            to: index[c.to],
-            ..c.clone()
-        })
+        .map(|c| Connection { from: index[c.from], to: index[c.to], ..c.clone() })
         .collect();
     let mut side = |ci: usize, is_entry: bool| -> usize {
         let c = &p.connections[ci];
-        let x = pinned_point(c)
-            .cloned()
-            .unwrap_or_else(|| DVector::zeros(p.dimension));
+        let x = pinned_point(c).cloned().unwrap_or_else(|| DVector::zeros(p.dimension));
         let name = format!("{}@{}", if is_entry { "entry" } else { "exit" }, ci);
         let g = subgraphs.len();
         subgraphs.push(point_subgraph(name, &x));
         origin.push(None);
-        let (from, to) = if is_entry {
-            (g, index[c.to])
-        } else {
-            (index[c.from], g)
-        };
-        connections.push(Connection {
-            from,
-            to,
-            subspace: None,
-            continuity_order: 0,
-            ..c.clone()
-        });
+        let (from, to) = if is_entry { (g, index[c.to]) } else { (index[c.from], g) };
+        connections.push(Connection { from, to, subspace: None, continuity_order: 0, ..c.clone() });
         g
     };
     let source = match entry {
@@ -165,12 +135,6 @@ fn make_stage(p: &Problem, inside: &[bool], entry: Option<usize>, exit: Option<u
         Some(ci) => side(ci, false),
         None => index[p.target],
     };
-    let problem = Problem {
-        subgraphs,
-        connections,
-        source,
-        target,
-        ..p.clone()
-    };
+    let problem = Problem { subgraphs, connections, source, target, ..p.clone() };
     Stage { problem, origin }
 }

@@ -18,11 +18,7 @@ pub struct Layout {
 impl Layout {
     /// Layout of a vertex of order `order` in ℝⁿ.
     pub fn new(n: usize, order: usize) -> Self {
-        Self {
-            n,
-            order,
-            offset: 0,
-        }
+        Self { n, order, offset: 0 }
     }
 
     /// The same layout shifted by `offset` (the head of an edge).

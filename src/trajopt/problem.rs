@@ -16,10 +16,7 @@ pub struct Bounds {
 impl Bounds {
     /// Symmetric bounds `−m ≤ x ≤ m`.
     pub fn symmetric(m: DVector<f64>) -> Self {
-        Self {
-            lb: -m.clone(),
-            ub: m,
-        }
+        Self { lb: -m.clone(), ub: m }
     }
 }
 
@@ -137,13 +134,7 @@ pub struct SolverOptions {
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        Self {
-            nonlinear: false,
-            max_rounded_paths: 5,
-            max_rounding_trials: 100,
-            seed: 0,
-            time_limit_s: None,
-        }
+        Self { nonlinear: false, max_rounded_paths: 5, max_rounding_trials: 100, seed: 0, time_limit_s: None }
     }
 }
 

@@ -10,8 +10,7 @@ use super::transcribe::{transcribe, Transcription, VertexKind};
 use crate::bezier::BezierCurve;
 use crate::conic::{ConicSettings, ConicStatus};
 use crate::gcs::{
-    round_paths, solve_relaxation, solve_restriction, RelaxationSettings, Restriction,
-    RoundingSettings,
+    round_paths, solve_relaxation, solve_restriction, RelaxationSettings, Restriction, RoundingSettings,
 };
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -55,13 +54,7 @@ pub fn trajectory_of(t: &Transcription, r: &Restriction) -> Trajectory {
         let x = &r.values[k];
         let cps = DMatrix::from_fn(l.n, l.order + 1, |j, c| x[l.r(c, j)]);
         let h = x[l.h()];
-        segments.push(Segment {
-            subgraph,
-            region,
-            t_start: time,
-            duration: h,
-            curve: BezierCurve::new(cps),
-        });
+        segments.push(Segment { subgraph, region, t_start: time, duration: h, curve: BezierCurve::new(cps) });
         time += h;
     }
     Trajectory { segments }
@@ -74,10 +67,7 @@ pub fn plan(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
     let Some(stages) = series_stages(problem) else {
         return plan_whole(problem, settings);
     };
-    let results: Vec<PlanResult> = stages
-        .par_iter()
-        .map(|s| plan_whole(&s.problem, settings))
-        .collect();
+    let results: Vec<PlanResult> = stages.par_iter().map(|s| plan_whole(&s.problem, settings)).collect();
     let mut out = combine(problem, &stages, results);
     if let Some(traj) = &out.trajectory {
         let t = Instant::now();
@@ -91,9 +81,7 @@ pub fn plan(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
 /// Joins the stage results into one result for the original problem.
 fn combine(problem: &Problem, stages: &[Stage], results: Vec<PlanResult>) -> PlanResult {
     let map = |s: &Stage, path: &[RegionRef]| -> Vec<RegionRef> {
-        path.iter()
-            .filter_map(|&(g, r)| s.origin[g].map(|o| (o, r)))
-            .collect()
+        path.iter().filter_map(|&(g, r)| s.origin[g].map(|o| (o, r))).collect()
     };
     let mut out = PlanResult::failure(PlanStatus::Solved, "");
     out.error = None;
@@ -119,12 +107,8 @@ fn combine(problem: &Problem, stages: &[Stage], results: Vec<PlanResult>) -> Pla
         }
         if r.status != PlanStatus::Solved && out.status == PlanStatus::Solved {
             out.status = r.status;
-            out.error = Some(format!(
-                "stage {} of {}: {}",
-                k + 1,
-                stages.len(),
-                r.error.as_deref().unwrap_or("")
-            ));
+            out.error =
+                Some(format!("stage {} of {}: {}", k + 1, stages.len(), r.error.as_deref().unwrap_or("")));
         }
         cost += r.cost.unwrap_or(f64::NAN);
         lower += r.relaxation_cost.unwrap_or(f64::NAN);
@@ -148,6 +132,39 @@ fn combine(problem: &Problem, stages: &[Stage], results: Vec<PlanResult>) -> Pla
         out.path.clear();
     }
     out
+}
+
+/// Names a source (target) subgraph none of whose regions has an edge out (in), e.g. a
+/// start configuration outside every region it could enter.
+fn isolated_terminal(problem: &Problem, tr: &Transcription) -> Option<String> {
+    let g = &tr.graph;
+    let mut out_deg = vec![0usize; g.vertices.len()];
+    let mut in_deg = vec![0usize; g.vertices.len()];
+    for e in &g.edges {
+        if tr.kinds[e.u] != VertexKind::Dummy && tr.kinds[e.v] != VertexKind::Dummy {
+            out_deg[e.u] += 1;
+            in_deg[e.v] += 1;
+        }
+    }
+    let regions_of = |gi: usize| {
+        tr.kinds
+            .iter()
+            .enumerate()
+            .filter(move |(_, k)| matches!(k, VertexKind::Region { subgraph, .. } if *subgraph == gi))
+    };
+    for (gi, deg, what, dir) in
+        [(problem.source, &out_deg, "source", "leave"), (problem.target, &in_deg, "target", "reach")]
+    {
+        if regions_of(gi).all(|(v, _)| deg[v] == 0) {
+            let sg = &problem.subgraphs[gi];
+            return Some(format!(
+                "{what} subgraph '{}': no edge can {dir} any of its {} region(s) (a start or goal outside every region it connects to?)",
+                sg.name,
+                sg.regions.len()
+            ));
+        }
+    }
+    None
 }
 
 /// Solves one problem as a single graph.
@@ -175,10 +192,9 @@ fn plan_whole(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
         r
     };
     if stats.active_edges == 0 {
-        let r = PlanResult::failure(
-            PlanStatus::Infeasible,
-            "infeasible: no path from source to target in the region graph",
-        );
+        let why = isolated_terminal(problem, &tr)
+            .unwrap_or_else(|| "no path from source to target in the region graph".into());
+        let r = PlanResult::failure(PlanStatus::Infeasible, format!("infeasible: {why}"));
         return finish(r, timing, stats);
     }
 
@@ -211,10 +227,8 @@ fn plan_whole(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
         ..settings.rounding.clone()
     };
     let paths = round_paths(g, &relax.flows, tr.source, tr.target, &rounding);
-    let restrictions: Vec<Restriction> = paths
-        .par_iter()
-        .map(|p| solve_restriction(g, p, &settings.restriction))
-        .collect();
+    let restrictions: Vec<Restriction> =
+        paths.par_iter().map(|p| solve_restriction(g, p, &settings.restriction)).collect();
     timing.rounding = t2.elapsed().as_secs_f64();
 
     let candidates: Vec<Candidate> = restrictions
@@ -244,10 +258,7 @@ fn plan_whole(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
             result.error = Some(if paths.is_empty() {
                 "infeasible: rounding found no source-target path among the relaxed flows".into()
             } else {
-                format!(
-                    "infeasible: none of the {} rounded paths has a feasible trajectory",
-                    paths.len()
-                )
+                format!("infeasible: none of the {} rounded paths has a feasible trajectory", paths.len())
             });
         }
         Some(i) => {

@@ -26,11 +26,7 @@ impl Segment {
 
     /// `dᵏq/dtᵏ` at local parameter `s ∈ [0, 1]`: `r⁽ᵏ⁾(s) / hᵏ`.
     pub fn derivative_at(&self, k: usize, s: f64) -> DVector<f64> {
-        let d = if k == 0 {
-            self.curve.eval(s)
-        } else {
-            self.curve.derivative(k).eval(s)
-        };
+        let d = if k == 0 { self.curve.eval(s) } else { self.curve.derivative(k).eval(s) };
         d / self.duration.powi(k as i32)
     }
 }
@@ -69,18 +65,14 @@ impl Trajectory {
             return None;
         }
         let t = t.clamp(self.start_time(), self.end_time());
-        let i = self
-            .segments
-            .partition_point(|s| s.t_end() < t)
-            .min(self.segments.len() - 1);
+        let i = self.segments.partition_point(|s| s.t_end() < t).min(self.segments.len() - 1);
         let seg = &self.segments[i];
         Some((i, ((t - seg.t_start) / seg.duration).clamp(0.0, 1.0)))
     }
 
     /// `dᵏq/dtᵏ (t)` (k = 0 position, 1 velocity, 2 acceleration, 3 jerk, …).
     pub fn derivative(&self, k: usize, t: f64) -> Option<DVector<f64>> {
-        self.locate(t)
-            .map(|(i, s)| self.segments[i].derivative_at(k, s))
+        self.locate(t).map(|(i, s)| self.segments[i].derivative_at(k, s))
     }
 
     /// Position at t.

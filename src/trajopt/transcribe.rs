@@ -54,9 +54,7 @@ fn region_vertex(p: &Problem, g: &Subgraph, gi: usize, r: usize) -> (Vertex, Lay
             constraints.push(cons::velocity_bounds(&l, v));
         }
         for d in &g.derivative_bounds {
-            constraints.push(cons::derivative_bound_surrogate(
-                &l, d.order, &d.bounds, d.h0,
-            ));
+            constraints.push(cons::derivative_bound_surrogate(&l, d.order, &d.bounds, d.h0));
         }
     }
     let v = Vertex {
@@ -140,10 +138,7 @@ pub fn transcribe(p: &Problem) -> Result<Transcription, GeometryError> {
         for r in 0..g.regions.len() {
             let (v, l) = region_vertex(p, g, gi, r);
             row.push(graph.add_vertex(v));
-            kinds.push(VertexKind::Region {
-                subgraph: gi,
-                region: r,
-            });
+            kinds.push(VertexKind::Region { subgraph: gi, region: r });
             layouts.push(l);
         }
         ids.push(row);
@@ -184,13 +179,7 @@ pub fn transcribe(p: &Problem) -> Result<Transcription, GeometryError> {
             for j in 0..b.regions.len() {
                 let sets = [&a.regions[i], &b.regions[j]];
                 let (u, v) = (ids[c.from][i], ids[c.to][j]);
-                cands.push(EdgeCandidate {
-                    u,
-                    v,
-                    sets,
-                    subspace: c.subspace.as_ref(),
-                    conn: Some(ci),
-                });
+                cands.push(EdgeCandidate { u, v, sets, subspace: c.subspace.as_ref(), conn: Some(ci) });
             }
         }
     }
@@ -218,10 +207,7 @@ pub fn transcribe(p: &Problem) -> Result<Transcription, GeometryError> {
             return ids[gi][0];
         }
         let name = if is_source { "source" } else { "target" };
-        let d = graph.add_vertex(Vertex {
-            name: name.into(),
-            ..Vertex::default()
-        });
+        let d = graph.add_vertex(Vertex { name: name.into(), ..Vertex::default() });
         kinds.push(VertexKind::Dummy);
         layouts.push(Layout::new(0, 0));
         for &r in &ids[gi] {
@@ -235,13 +221,7 @@ pub fn transcribe(p: &Problem) -> Result<Transcription, GeometryError> {
     };
     let source = terminal(p.source, true, &mut graph);
     let target = terminal(p.target, false, &mut graph);
-    Ok(Transcription {
-        graph,
-        source,
-        target,
-        kinds,
-        layouts,
-    })
+    Ok(Transcription { graph, source, target, kinds, layouts })
 }
 
 /// Constraints of an edge between two regions of subgraph `g`: C0 and the continuity
@@ -249,13 +229,7 @@ pub fn transcribe(p: &Problem) -> Result<Transcription, GeometryError> {
 fn internal_edge(u: &Layout, v: &Layout, g: &Subgraph) -> Vec<Constraint> {
     let v = v.shifted(u.dim());
     let mut c = vec![cons::position_continuity(u, &v)];
-    c.extend(cons::continuity_surrogate(
-        u,
-        &v,
-        g.continuity_order,
-        g.h0(),
-        g.h0(),
-    ));
+    c.extend(cons::continuity_surrogate(u, &v, g.continuity_order, g.h0(), g.h0()));
     c
 }
 
@@ -276,12 +250,6 @@ fn connection_edge(p: &Problem, c: &Connection, u: &Layout, v: &Layout) -> Vec<C
         }
     }
     let (h0u, h0v) = (p.subgraphs[c.from].h0(), p.subgraphs[c.to].h0());
-    out.extend(cons::continuity_surrogate(
-        u,
-        &v,
-        c.continuity_order,
-        h0u,
-        h0v,
-    ));
+    out.extend(cons::continuity_surrogate(u, &v, c.continuity_order, h0u, h0v));
     out
 }
