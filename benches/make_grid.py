@@ -71,8 +71,8 @@ def _num(x):
     return int(x) if x == int(x) else x
 
 
-def make_problem(k, seed=0):
-    cells = grid_cells(k, seed)
+def make_problem(k, seed=0, remove_fraction=REMOVE_FRACTION):
+    cells = grid_cells(k, seed, remove_fraction)
     regions = [
         {"lb": [_num(i - INFLATE), _num(j - INFLATE)],
          "ub": [_num(i + 1 + INFLATE), _num(j + 1 + INFLATE)]}
@@ -105,13 +105,15 @@ def make_problem(k, seed=0):
     }
 
 
-def write_grids(outdir, sizes=DEFAULT_SIZES, seed=0, quiet=False):
-    """Write grid_{k*k}.json for every k in sizes; return the list of paths."""
+def write_grids(outdir, sizes=DEFAULT_SIZES, seed=0, quiet=False, remove_fraction=REMOVE_FRACTION):
+    """Write grid_{k*k}.json (or full_grid_{k*k}.json when nothing is removed) for every k in
+    sizes; return the list of paths."""
     os.makedirs(outdir, exist_ok=True)
     paths = []
     for k in sizes:
-        problem = make_problem(k, seed)
-        path = os.path.join(outdir, f"grid_{k * k}.json")
+        problem = make_problem(k, seed, remove_fraction)
+        stem = "full_grid" if remove_fraction == 0 else "grid"
+        path = os.path.join(outdir, f"{stem}_{k * k}.json")
         with open(path, "w") as f:
             json.dump(problem, f, indent=1)
             f.write("\n")
@@ -128,8 +130,10 @@ def main(argv=None):
     ap.add_argument("--sizes", type=int, nargs="+", default=list(DEFAULT_SIZES),
                     help="grid side lengths k (default: 5 10 20)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the cell removal (default 0)")
+    ap.add_argument("--remove-fraction", type=float, default=REMOVE_FRACTION,
+                    help="fraction of cells removed (default 0.35; 0 writes full_grid_{k*k}.json with k*k regions)")
     args = ap.parse_args(argv)
-    write_grids(args.outdir, args.sizes, args.seed)
+    write_grids(args.outdir, args.sizes, args.seed, remove_fraction=args.remove_fraction)
 
 
 if __name__ == "__main__":

@@ -30,6 +30,8 @@ pub struct ConicSettings {
     /// (default 1e-10; Clarabel's own 1e-13 cost 25-30 % more time with no change in the
     /// results on the benchmarks).
     pub refinement_tol: f64,
+    /// Iterative refinement steps per KKT solve at most (default 10).
+    pub refinement_max_iter: u32,
 }
 
 impl Default for ConicSettings {
@@ -44,6 +46,7 @@ impl Default for ConicSettings {
             equilibrate: true,
             accept_almost_solved: true,
             refinement_tol: 1e-10,
+            refinement_max_iter: 10,
         }
     }
 }

@@ -12,4 +12,4 @@ pub mod rounding;
 pub use graph::{AffineExpr, ConeType, Constraint, Cost, Edge, EdgeId, Graph, Vertex, VertexId};
 pub use relaxation::{solve_relaxation, Formulation, Relaxation, RelaxationSettings};
 pub use restriction::{build_restriction, path_cost, path_vertices, solve_restriction, Restriction};
-pub use rounding::{round_paths, RoundingSettings};
+pub use rounding::{round_paths, round_paths_with_costs, RoundingSettings};

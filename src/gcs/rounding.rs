@@ -46,6 +46,21 @@ pub fn round_paths(
     target: VertexId,
     settings: &RoundingSettings,
 ) -> Vec<Vec<EdgeId>> {
+    round_paths_with_costs(graph, flows, None, source, target, settings)
+}
+
+/// Like [`round_paths`], and when `vertex_costs` (a cost estimate per vertex, e.g. the
+/// relaxation's cost of the vertex's flow-averaged point) is given, the path of least
+/// estimated cost (Dijkstra over edges with flow) is tried first. It finds the straight
+/// routes that fractional flows on symmetric graphs (grids) hide from random walks.
+pub fn round_paths_with_costs(
+    graph: &Graph,
+    flows: &[f64],
+    vertex_costs: Option<&[f64]>,
+    source: VertexId,
+    target: VertexId,
+    settings: &RoundingSettings,
+) -> Vec<Vec<EdgeId>> {
     let mut out_edges: Vec<Vec<EdgeId>> = vec![Vec::new(); graph.vertices.len()];
     for (e, edge) in graph.edges.iter().enumerate() {
         if flows[e] > settings.flow_tolerance {
@@ -55,6 +70,13 @@ pub fn round_paths(
     let mut paths: Vec<Vec<EdgeId>> = Vec::new();
     if settings.max_rounded_paths == 0 {
         return paths;
+    }
+    let mut first: Vec<Vec<EdgeId>> = Vec::new();
+    if let Some(costs) = vertex_costs {
+        let w = |e: EdgeId| costs[graph.edges[e].v].max(0.0);
+        if let Some(p) = shortest_path(graph, &out_edges, source, target, w) {
+            first.push(p);
+        }
     }
     if settings.include_greedy {
         if let Some(p) = walk(graph, flows, &out_edges, source, target, None) {
@@ -71,10 +93,71 @@ pub fn round_paths(
         }
     }
     let log_likelihood = |p: &Vec<EdgeId>| p.iter().map(|&e| flows[e].ln()).sum::<f64>();
-    let mut scored: Vec<(f64, Vec<EdgeId>)> = paths.into_iter().map(|p| (log_likelihood(&p), p)).collect();
+    let mut scored: Vec<(f64, Vec<EdgeId>)> =
+        paths.into_iter().filter(|p| !first.contains(p)).map(|p| (log_likelihood(&p), p)).collect();
     scored.sort_by(|a, b| b.0.total_cmp(&a.0));
-    scored.truncate(settings.max_rounded_paths);
-    scored.into_iter().map(|(_, p)| p).collect()
+    first.extend(scored.into_iter().map(|(_, p)| p));
+    first.truncate(settings.max_rounded_paths);
+    first
+}
+
+/// Least-weight source–target path over the edges in `out_edges` (Dijkstra, weights ≥ 0).
+fn shortest_path(
+    graph: &Graph,
+    out_edges: &[Vec<EdgeId>],
+    source: VertexId,
+    target: VertexId,
+    w: impl Fn(EdgeId) -> f64,
+) -> Option<Vec<EdgeId>> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let n = graph.vertices.len();
+    let mut dist = vec![f64::INFINITY; n];
+    let mut via: Vec<Option<EdgeId>> = vec![None; n];
+    let mut heap = BinaryHeap::new();
+    dist[source] = 0.0;
+    heap.push(Reverse((OrdF64(0.0), source)));
+    while let Some(Reverse((OrdF64(d), x))) = heap.pop() {
+        if d > dist[x] || x == target {
+            continue;
+        }
+        for &e in &out_edges[x] {
+            let y = graph.edges[e].v;
+            let nd = d + w(e);
+            if nd < dist[y] {
+                dist[y] = nd;
+                via[y] = Some(e);
+                heap.push(Reverse((OrdF64(nd), y)));
+            }
+        }
+    }
+    let mut path = Vec::new();
+    let mut at = target;
+    while at != source {
+        let e = via[at]?;
+        path.push(e);
+        at = graph.edges[e].u;
+        if path.len() > n {
+            return None;
+        }
+    }
+    path.reverse();
+    Some(path)
+}
+
+/// Total order on finite f64 for the heap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct OrdF64(f64);
+impl Eq for OrdF64 {}
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for OrdF64 {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
 }
 
 /// One depth-first walk; random choices when `rng` is given, else greedy by flow.

@@ -10,7 +10,8 @@ use super::transcribe::{transcribe, Transcription, VertexKind};
 use crate::bezier::BezierCurve;
 use crate::conic::{ConicSettings, ConicStatus};
 use crate::gcs::{
-    round_paths, solve_relaxation, solve_restriction, RelaxationSettings, Restriction, RoundingSettings,
+    round_paths_with_costs, solve_relaxation, solve_restriction, RelaxationSettings, Restriction,
+    RoundingSettings,
 };
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -226,7 +227,20 @@ fn plan_whole(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
         seed: problem.solver.seed,
         ..settings.rounding.clone()
     };
-    let paths = round_paths(g, &relax.flows, tr.source, tr.target, &rounding);
+    let vertex_costs: Vec<f64> = g
+        .vertices
+        .iter()
+        .enumerate()
+        .map(|(v, vert)| {
+            let f = relax.vertex_flows[v];
+            if f <= rounding.flow_tolerance {
+                return f64::INFINITY;
+            }
+            let x: Vec<f64> = relax.vertex_sums[v].iter().map(|s| s / f).collect();
+            vert.costs.iter().map(|c| c.eval(&x)).sum::<f64>()
+        })
+        .collect();
+    let paths = round_paths_with_costs(g, &relax.flows, Some(&vertex_costs), tr.source, tr.target, &rounding);
     let restrictions: Vec<Restriction> =
         paths.par_iter().map(|p| solve_restriction(g, p, &settings.restriction)).collect();
     timing.rounding = t2.elapsed().as_secs_f64();

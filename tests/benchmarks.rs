@@ -1,0 +1,95 @@
+//! The convex benchmark problems of `../shared/benchmarks`: each solves, passes the
+//! independent checker, costs no more than 0.5 % above Drake's figure, and is reproducible.
+//! (Times are measured by `gcs-planner bench` and `benches/compare_drake.py`, not here.)
+
+use gcs_planner::io::read_problem_file;
+use gcs_planner::trajopt::check::check_trajectory;
+use gcs_planner::trajopt::{plan, PlanStatus, PlannerSettings};
+use std::path::PathBuf;
+
+fn shared(name: &str) -> Option<PathBuf> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/benchmarks").join(name);
+    if p.exists() {
+        Some(p)
+    } else {
+        eprintln!("skipping: {} not found", p.display());
+        None
+    }
+}
+
+/// Drake 1.51.1's costs on this machine (`../shared/benchmarks/README.md`).
+const DRAKE: [(&str, f64); 4] =
+    [("2d_gcs", 16.357), ("7d_boxes", 7.196), ("uav_gcs", 16.979), ("iiwa_tour_gcs", 19.873)];
+
+#[test]
+fn convex_benchmarks_match_or_beat_drake_and_pass_the_checker() {
+    for (name, drake_cost) in DRAKE {
+        let Some(path) = shared(&format!("{name}.json")) else { continue };
+        let problem = read_problem_file(&path).expect("benchmark parses");
+        let r = plan(&problem, &PlannerSettings::default());
+        assert_eq!(r.status, PlanStatus::Solved, "{name}: {:?}", r.error);
+        let cost = r.cost.expect("cost");
+        let lower = r.relaxation_cost.expect("relaxation cost");
+        assert!(cost <= drake_cost * 1.005, "{name}: cost {cost} vs Drake {drake_cost}");
+        assert!(lower <= cost * (1.0 + 1e-5), "{name}: relaxation {lower} above rounded cost {cost}");
+        let traj = r.trajectory.as_ref().expect("trajectory");
+        // The checker's verdict in the result, and a fresh run of it, both pass.
+        assert!(r.check.as_ref().expect("check").passed, "{name}: {:?}", r.check);
+        let again = check_trajectory(&problem, traj);
+        assert!(again.passed, "{name}: {:?}", again.violations);
+        // The reported cost is the cost of the returned trajectory (recomputed from the curves).
+        let mut recomputed = 0.0;
+        for seg in &traj.segments {
+            let g = &problem.subgraphs[seg.subgraph];
+            let cps = &seg.curve.control_points;
+            let length: f64 = (0..cps.ncols() - 1).map(|k| (cps.column(k + 1) - cps.column(k)).norm()).sum();
+            recomputed += g.costs.time * seg.duration + g.costs.path_length * length;
+        }
+        assert!(
+            (recomputed - cost).abs() <= 1e-5 * cost.max(1.0),
+            "{name}: cost {cost}, recomputed {recomputed}"
+        );
+    }
+}
+
+#[test]
+fn rounding_with_a_fixed_seed_reproduces() {
+    let Some(path) = shared("7d_boxes.json") else { return };
+    let problem = read_problem_file(&path).expect("benchmark parses");
+    let a = plan(&problem, &PlannerSettings::default());
+    let b = plan(&problem, &PlannerSettings::default());
+    let paths = |r: &gcs_planner::trajopt::PlanResult| {
+        r.candidates.iter().map(|c| c.path.clone()).collect::<Vec<_>>()
+    };
+    assert_eq!(paths(&a), paths(&b));
+    assert_eq!(a.path, b.path);
+    let (ca, cb) = (a.cost.expect("cost"), b.cost.expect("cost"));
+    assert!((ca - cb).abs() <= 1e-9 * ca, "{ca} vs {cb}");
+}
+
+#[test]
+fn rounding_finds_a_path_below_drakes_on_7d_boxes() {
+    // Drake's rounding returns 7.196 here; a 7.139 path exists (regions 0-1-6-7-13-19).
+    let Some(path) = shared("7d_boxes.json") else { return };
+    let problem = read_problem_file(&path).expect("benchmark parses");
+    let r = plan(&problem, &PlannerSettings::default());
+    let cost = r.cost.expect("cost");
+    assert!(cost < 7.196, "cost {cost}");
+    assert!(cost >= 7.139 - 1e-3, "cost {cost} is below the best path found by exhaustive search");
+}
+
+#[test]
+fn series_decomposition_gives_the_whole_problems_answer() {
+    // The iiwa tour splits at its five milestone connections; the relaxation of the whole
+    // graph and the sum of the stage relaxations must agree.
+    let Some(path) = shared("iiwa_tour_gcs.json") else { return };
+    let problem = read_problem_file(&path).expect("benchmark parses");
+    let stages = gcs_planner::trajopt::decompose::series_stages(&problem).expect("the tour splits");
+    assert_eq!(stages.len(), 5);
+    let tr = gcs_planner::trajopt::transcribe::transcribe(&problem).expect("transcription");
+    let active = tr.graph.edges_on_source_target_walks(tr.source, tr.target);
+    let whole =
+        gcs_planner::gcs::solve_relaxation(&tr.graph, tr.source, tr.target, &active, &Default::default());
+    let split = plan(&problem, &PlannerSettings::default()).relaxation_cost.expect("relaxation");
+    assert!((whole.cost - split).abs() <= 1e-4 * split, "whole {} vs stages {split}", whole.cost);
+}
