@@ -27,7 +27,7 @@ enum Command {
         #[arg(long)]
         svg: Option<PathBuf>,
         /// Write samples of t, q, q̇, q̈ every DT seconds as CSV.
-        #[arg(long, value_name = "DT")]
+        #[arg(long, value_name = "DT", allow_negative_numbers = true)]
         samples: Option<f64>,
         /// Where the samples go (default: stdout).
         #[arg(long, value_name = "FILE")]
@@ -64,7 +64,25 @@ fn main() -> ExitCode {
         )
         .with_writer(std::io::stderr)
         .init();
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e)
+            if matches!(
+                e.kind(),
+                clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion
+            ) =>
+        {
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            // One line, like every other error of the tool.
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
+            eprintln!("{first} (see gcs-planner --help)");
+            return ExitCode::from(2);
+        }
+    };
     let code = match cli.command {
         Command::Plan { problem, out, svg, samples, csv, strict } => {
             cli::plan::run(&cli::plan::PlanArgs { problem, out, svg, samples, csv, strict })

@@ -46,8 +46,16 @@ pub fn run(a: &PlanArgs) -> u8 {
             return EXIT_BAD_INPUT;
         }
     }
+    if a.samples.is_some() && a.csv.is_none() && a.out.is_none() {
+        eprintln!("--samples: give --csv FILE (or --out FILE) so that the samples and the trajectory do not both go to stdout");
+        return EXIT_BAD_INPUT;
+    }
     let problem = match read_problem_file(&a.problem) {
         Ok(p) => p,
+        Err(e @ gcs_planner::io::ProblemError::Read { .. }) => {
+            eprintln!("{e}");
+            return EXIT_BAD_INPUT;
+        }
         Err(e) => {
             eprintln!("{}: {e}", a.problem.display());
             return EXIT_BAD_INPUT;

@@ -138,7 +138,7 @@ pub enum OutputError {
 
 /// `path` for errors below the top level; the format name at the top.
 fn parse_location(format: FileFormat, path: &str) -> String {
-    if path.is_empty() || path == "." {
+    if path.is_empty() || path == "." || path == "?" {
         format.to_string()
     } else {
         path.to_string()

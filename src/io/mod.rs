@@ -66,8 +66,34 @@ fn parse_raw<T: serde::de::DeserializeOwned>(text: &str, format: FileFormat) -> 
     }
 }
 
+/// Deepest nesting of `[`/`{` accepted (problem files need fewer than 10 levels); deeper input
+/// is refused before parsing, since the YAML parser's time grows with the square of the depth.
+pub const MAX_NESTING: usize = 64;
+
+fn check_nesting(text: &str) -> Result<(), ProblemError> {
+    let (mut depth, mut deepest) = (0usize, 0usize);
+    for c in text.bytes() {
+        match c {
+            b'[' | b'{' => {
+                depth += 1;
+                deepest = deepest.max(depth);
+            }
+            b']' | b'}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        if deepest > MAX_NESTING {
+            return Err(ProblemError::invalid(
+                ".",
+                format!("brackets nested deeper than {MAX_NESTING} levels; not a problem file"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Parses and checks a problem given as text in `format`.
 pub fn parse_problem_str(text: &str, format: FileFormat) -> Result<Problem, ProblemError> {
+    check_nesting(text)?;
     if let Ok(FormatProbe { format: Some(found) }) = parse_raw::<FormatProbe>(text, format) {
         if found != PROBLEM_FORMAT {
             return Err(ProblemError::Format { found, expected: PROBLEM_FORMAT });

@@ -338,7 +338,8 @@ pub fn obstacle_distance_lower_bound(o: &Obstacle, x: &DVector<f64>) -> f64 {
 /// Checks `traj` against every constraint of `p`.
 pub fn check_trajectory(p: &Problem, traj: &Trajectory) -> CheckReport {
     let mut c = Checker { p, report: CheckReport::default() };
-    if traj.segments.is_empty() {
+    let direct = p.connections.iter().any(|k| k.from == p.source && k.to == p.target);
+    if traj.segments.is_empty() && !direct {
         c.fail("trajectory has no segments".into());
     }
     for (i, seg) in traj.segments.iter().enumerate() {

@@ -66,9 +66,10 @@ pub fn trajectory_of(t: &Transcription, r: &Restriction) -> Trajectory {
 pub fn plan(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
     let t_all = Instant::now();
     let Some(stages) = series_stages(problem) else {
-        return plan_whole(problem, settings);
+        return plan_whole(problem, settings, deadline(problem, t_all));
     };
-    let results: Vec<PlanResult> = stages.par_iter().map(|s| plan_whole(&s.problem, settings)).collect();
+    let end = deadline(problem, t_all);
+    let results: Vec<PlanResult> = stages.par_iter().map(|s| plan_whole(&s.problem, settings, end)).collect();
     let mut out = combine(problem, &stages, results);
     if let Some(traj) = &out.trajectory {
         let t = Instant::now();
@@ -168,8 +169,20 @@ fn isolated_terminal(problem: &Problem, tr: &Transcription) -> Option<String> {
     None
 }
 
+/// When the problem's `time_limit_s` runs out.
+fn deadline(problem: &Problem, start: Instant) -> Option<Instant> {
+    problem.solver.time_limit_s.map(|s| start + std::time::Duration::from_secs_f64(s.clamp(0.0, 1e9)))
+}
+
+/// Seconds left before `deadline` (infinite without one, at least 1 µs otherwise).
+fn remaining(deadline: Option<Instant>) -> f64 {
+    deadline
+        .map(|d| d.saturating_duration_since(Instant::now()).as_secs_f64().max(1e-6))
+        .unwrap_or(f64::INFINITY)
+}
+
 /// Solves one problem as a single graph.
-fn plan_whole(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
+fn plan_whole(problem: &Problem, settings: &PlannerSettings, end: Option<Instant>) -> PlanResult {
     let t_all = Instant::now();
     let mut timing = Timing::default();
     let t0 = Instant::now();
@@ -200,7 +213,9 @@ fn plan_whole(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
     }
 
     let t1 = Instant::now();
-    let relax = solve_relaxation(g, tr.source, tr.target, &active, &settings.relaxation);
+    let mut relax_settings = settings.relaxation.clone();
+    relax_settings.conic.time_limit_s = relax_settings.conic.time_limit_s.min(remaining(end));
+    let relax = solve_relaxation(g, tr.source, tr.target, &active, &relax_settings);
     timing.relaxation = t1.elapsed().as_secs_f64();
     (stats.conic_vars, stats.conic_rows, stats.conic_socs) = relax.size;
     stats.relaxation_iterations = relax.solution.iterations;
@@ -209,6 +224,16 @@ fn plan_whole(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
         ConicStatus::Solved => {}
         ConicStatus::Infeasible => {
             let r = PlanResult::failure(PlanStatus::Infeasible, "infeasible: the convex relaxation has no solution (no trajectory satisfies the constraints on any path)");
+            return finish(r, timing, stats);
+        }
+        ConicStatus::Limit if relax.solution.raw_status == "MaxTime" => {
+            let r = PlanResult::failure(
+                PlanStatus::TimeLimit,
+                format!(
+                    "time_limit: solver.time_limit_s reached during the relaxation ({:.3} s)",
+                    timing.relaxation
+                ),
+            );
             return finish(r, timing, stats);
         }
         s => {
@@ -241,8 +266,14 @@ fn plan_whole(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
         })
         .collect();
     let paths = round_paths_with_costs(g, &relax.flows, Some(&vertex_costs), tr.source, tr.target, &rounding);
-    let restrictions: Vec<Restriction> =
-        paths.par_iter().map(|p| solve_restriction(g, p, &settings.restriction)).collect();
+    let restrictions: Vec<Restriction> = paths
+        .par_iter()
+        .map(|p| {
+            let mut rs = settings.restriction.clone();
+            rs.time_limit_s = rs.time_limit_s.min(remaining(end));
+            solve_restriction(g, p, &rs)
+        })
+        .collect();
     timing.rounding = t2.elapsed().as_secs_f64();
 
     let candidates: Vec<Candidate> = restrictions
@@ -267,7 +298,13 @@ fn plan_whole(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
     let mut result = PlanResult::failure(PlanStatus::Infeasible, "");
     result.relaxation_cost = Some(relax.cost);
     result.candidates = candidates;
+    let timed_out = restrictions.iter().any(|r| r.solution.raw_status == "MaxTime");
     match best {
+        None if timed_out => {
+            result.status = PlanStatus::TimeLimit;
+            result.error =
+                Some("time_limit: solver.time_limit_s reached before any rounded path was solved".into());
+        }
         None => {
             result.error = Some(if paths.is_empty() {
                 "infeasible: rounding found no source-target path among the relaxed flows".into()
