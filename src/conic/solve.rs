@@ -246,11 +246,6 @@ impl ConicProgram {
             Err(e) => return fail(format!("solver setup: {e}"), assembly),
         };
         solver.solve();
-        if std::env::var_os("GCS_CLARABEL_TIMERS").is_some() {
-            if let Some(t) = &solver.timers {
-                t.print();
-            }
-        }
         let sol = &solver.solution;
         let status = match sol.status {
             SolverStatus::Solved => ConicStatus::Solved,

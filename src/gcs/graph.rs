@@ -136,6 +136,10 @@ pub struct Vertex {
     pub constraints: Vec<Constraint>,
     /// Costs over `0..dim`.
     pub costs: Vec<Cost>,
+    /// Constraints of the set that the restriction enforces but the relaxation leaves out
+    /// (a cheaper, looser relaxation that is still a valid lower bound; see
+    /// `trajopt::TranscriptionSettings`).
+    pub restriction_only: Vec<Constraint>,
 }
 
 /// A directed edge with constraints and costs over `[x_u (0..dim_u), x_v (dim_u..)]`.

@@ -37,6 +37,16 @@ pub fn path_vertices(graph: &Graph, edges: &[EdgeId]) -> Vec<VertexId> {
 
 /// The restriction's conic program and the first variable of every path vertex.
 pub fn build_restriction(graph: &Graph, edges: &[EdgeId]) -> (ConicProgram, Vec<usize>) {
+    build_restriction_lazy(graph, edges, None)
+}
+
+/// Like [`build_restriction`]; with `lazy = Some(included)`, the vertices' `restriction_only`
+/// constraints enter only where `included[k][c]` (path position k, constraint c) is true.
+fn build_restriction_lazy(
+    graph: &Graph,
+    edges: &[EdgeId],
+    lazy: Option<&[Vec<bool>]>,
+) -> (ConicProgram, Vec<usize>) {
     let vertices = path_vertices(graph, edges);
     let mut prog = ConicProgram::new();
     let offsets: Vec<usize> = vertices.iter().map(|&v| prog.add_vars(graph.vertices[v].dim)).collect();
@@ -46,6 +56,11 @@ pub fn build_restriction(graph: &Graph, edges: &[EdgeId]) -> (ConicProgram, Vec<
         let map = |i: usize| off + i;
         for c in &graph.vertices[v].constraints {
             em.constraint(c, &map, None);
+        }
+        for (ci, c) in graph.vertices[v].restriction_only.iter().enumerate() {
+            if lazy.is_none_or(|inc| inc[k][ci]) {
+                em.constraint(c, &map, None);
+            }
         }
         for c in &graph.vertices[v].costs {
             em.cost(c, &map, None);
@@ -65,12 +80,48 @@ pub fn build_restriction(graph: &Graph, edges: &[EdgeId]) -> (ConicProgram, Vec<
     (prog, offsets)
 }
 
-/// Builds and solves the restriction of `graph` to the path `edges`.
+/// Violation above which a lazily left-out constraint is added and the program re-solved.
+pub const LAZY_TOL: f64 = 1e-9;
+
+/// Builds and solves the restriction of `graph` to the path `edges`. The vertices'
+/// `restriction_only` constraints are added lazily: solve without them, add those the
+/// solution violates, repeat (at most 8 rounds, then all of them). The result satisfies every
+/// constraint, as the full program's does; it is usually found by one or two smaller solves.
 pub fn solve_restriction(graph: &Graph, edges: &[EdgeId], settings: &ConicSettings) -> Restriction {
     let t0 = Instant::now();
     let vertices = path_vertices(graph, edges);
-    let (prog, offsets) = build_restriction(graph, edges);
-    let solution = prog.solve(settings);
+    let mut included: Vec<Vec<bool>> =
+        vertices.iter().map(|&v| vec![false; graph.vertices[v].restriction_only.len()]).collect();
+    let lazy_rounds = if included.iter().all(|c| c.is_empty()) { 0 } else { 8 };
+    let mut round = 0;
+    let (solution, offsets) = loop {
+        let all = round >= lazy_rounds;
+        let (prog, offsets) = build_restriction_lazy(graph, edges, (!all).then_some(&included[..]));
+        let solution = prog.solve(settings);
+        // A subset of the constraints that is infeasible proves the whole program infeasible;
+        // an unbounded subset proves nothing, so then every constraint goes in.
+        if !all && solution.status == crate::conic::ConicStatus::Unbounded {
+            round = lazy_rounds;
+            continue;
+        }
+        if all || !solution.is_solved() {
+            break (solution, offsets);
+        }
+        let mut added = false;
+        for (k, &v) in vertices.iter().enumerate() {
+            let x = &solution.x[offsets[k]..offsets[k] + graph.vertices[v].dim];
+            for (ci, c) in graph.vertices[v].restriction_only.iter().enumerate() {
+                if !included[k][ci] && c.violation(x) > LAZY_TOL {
+                    included[k][ci] = true;
+                    added = true;
+                }
+            }
+        }
+        if !added {
+            break (solution, offsets);
+        }
+        round += 1;
+    };
     let values = vertices
         .iter()
         .enumerate()
@@ -108,4 +159,57 @@ pub fn path_cost(graph: &Graph, edges: &[EdgeId], values: &[Vec<f64>]) -> f64 {
         total += graph.edges[e].costs.iter().map(|c| c.eval(&x)).sum::<f64>();
     }
     total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gcs::{AffineExpr, Constraint, Cost, Vertex};
+
+    fn le(var: usize, bound: f64) -> Constraint {
+        Constraint::ge0(AffineExpr::new(vec![(var, -1.0)], bound))
+    }
+
+    #[test]
+    fn lazily_added_constraints_hold_in_the_result() {
+        // Two scalar vertices; maximize x0 + x1 with x ≤ 5 always and x ≤ 1 (x ≤ 2) only on paths.
+        let mut g = Graph::new();
+        let cost = vec![Cost::Linear(AffineExpr::new(vec![(0, -1.0)], 0.0))];
+        let a = g.add_vertex(Vertex {
+            dim: 1,
+            constraints: vec![le(0, 5.0)],
+            costs: cost.clone(),
+            restriction_only: vec![le(0, 1.0)],
+            ..Vertex::default()
+        });
+        let b = g.add_vertex(Vertex {
+            dim: 1,
+            constraints: vec![le(0, 5.0)],
+            costs: cost,
+            restriction_only: vec![le(0, 2.0)],
+            ..Vertex::default()
+        });
+        let e = g.add_edge(a, b, Vec::new(), Vec::new());
+        let r = solve_restriction(&g, &[e], &ConicSettings::default());
+        assert!(r.solution.is_solved());
+        assert!((r.values[0][0] - 1.0).abs() < 1e-6 && (r.values[1][0] - 2.0).abs() < 1e-6, "{:?}", r.values);
+        assert!((r.cost + 3.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn an_unbounded_subset_falls_back_to_every_constraint() {
+        let mut g = Graph::new();
+        let v = g.add_vertex(Vertex {
+            dim: 1,
+            constraints: Vec::new(),
+            costs: vec![Cost::Linear(AffineExpr::new(vec![(0, -1.0)], 0.0))],
+            restriction_only: vec![le(0, 3.0)],
+            ..Vertex::default()
+        });
+        let w = g.add_vertex(Vertex { dim: 0, ..Vertex::default() });
+        let e = g.add_edge(v, w, Vec::new(), Vec::new());
+        let r = solve_restriction(&g, &[e], &ConicSettings::default());
+        assert!(r.solution.is_solved(), "{}", r.solution.raw_status);
+        assert!((r.values[0][0] - 3.0).abs() < 1e-6);
+    }
 }

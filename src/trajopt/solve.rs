@@ -6,12 +6,14 @@ use super::decompose::{series_stages, Stage};
 use super::problem::Problem;
 use super::result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
 use super::trajectory::{Segment, Trajectory};
-use super::transcribe::{transcribe, Transcription, VertexKind};
+use super::transcribe::{
+    transcribe_with, IntersectionCache, Transcription, TranscriptionSettings, VertexKind,
+};
 use crate::bezier::BezierCurve;
 use crate::conic::{ConicSettings, ConicStatus};
 use crate::gcs::{
-    round_paths_with_costs, solve_relaxation, solve_restriction, RelaxationSettings, Restriction,
-    RoundingSettings,
+    path_vertices, round_paths_with_costs, solve_relaxation, solve_restriction, RelaxationSettings,
+    Restriction, RoundingSettings,
 };
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -20,6 +22,8 @@ use std::time::Instant;
 /// Settings of the convex pipeline.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct PlannerSettings {
+    /// The transcription into a graph.
+    pub transcription: TranscriptionSettings,
     /// The relaxation.
     pub relaxation: RelaxationSettings,
     /// The restrictions of rounded paths.
@@ -66,10 +70,12 @@ pub fn trajectory_of(t: &Transcription, r: &Restriction) -> Trajectory {
 pub fn plan(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
     let t_all = Instant::now();
     let Some(stages) = series_stages(problem) else {
-        return plan_whole(problem, settings, deadline(problem, t_all));
+        return plan_whole(problem, settings, deadline(problem, t_all), &IntersectionCache::default());
     };
     let end = deadline(problem, t_all);
-    let results: Vec<PlanResult> = stages.par_iter().map(|s| plan_whole(&s.problem, settings, end)).collect();
+    let cache = IntersectionCache::default();
+    let results: Vec<PlanResult> =
+        stages.par_iter().map(|s| plan_whole(&s.problem, settings, end, &cache)).collect();
     let mut out = combine(problem, &stages, results);
     if let Some(traj) = &out.trajectory {
         let t = Instant::now();
@@ -182,11 +188,16 @@ fn remaining(deadline: Option<Instant>) -> f64 {
 }
 
 /// Solves one problem as a single graph.
-fn plan_whole(problem: &Problem, settings: &PlannerSettings, end: Option<Instant>) -> PlanResult {
+fn plan_whole(
+    problem: &Problem,
+    settings: &PlannerSettings,
+    end: Option<Instant>,
+    cache: &IntersectionCache,
+) -> PlanResult {
     let t_all = Instant::now();
     let mut timing = Timing::default();
     let t0 = Instant::now();
-    let tr = match transcribe(problem) {
+    let tr = match transcribe_with(problem, &settings.transcription, cache) {
         Ok(t) => t,
         Err(e) => return PlanResult::failure(PlanStatus::Error, format!("transcription: {e}")),
     };
@@ -265,7 +276,16 @@ fn plan_whole(problem: &Problem, settings: &PlannerSettings, end: Option<Instant
             vert.costs.iter().map(|c| c.eval(&x)).sum::<f64>()
         })
         .collect();
-    let paths = round_paths_with_costs(g, &relax.flows, Some(&vertex_costs), tr.source, tr.target, &rounding);
+    // Ask for more paths than needed, then drop those that only swap identical regions.
+    let wanted = rounding.max_rounded_paths;
+    let ask = RoundingSettings { max_rounded_paths: wanted.saturating_mul(4), ..rounding.clone() };
+    let mut seen = std::collections::HashSet::new();
+    let paths: Vec<Vec<usize>> =
+        round_paths_with_costs(g, &relax.flows, Some(&vertex_costs), tr.source, tr.target, &ask)
+            .into_iter()
+            .filter(|p| seen.insert(path_vertices(g, p).iter().map(|&v| tr.twin[v]).collect::<Vec<_>>()))
+            .take(wanted)
+            .collect();
     let restrictions: Vec<Restriction> = paths
         .par_iter()
         .map(|p| {

@@ -42,12 +42,29 @@ pub struct Transcription {
     pub kinds: Vec<VertexKind>,
     /// Variable layout of each vertex (dummies: n = 0).
     pub layouts: Vec<Layout>,
+    /// For each vertex, the first vertex of the same subgraph with an identical region (itself
+    /// if none): paths that agree up to such copies give the same trajectories.
+    pub twin: Vec<VertexId>,
 }
 
 /// Vertex variables, set and costs of region `r` of subgraph `g`.
-fn region_vertex(p: &Problem, g: &Subgraph, gi: usize, r: usize) -> (Vertex, Layout) {
+fn region_vertex(p: &Problem, g: &Subgraph, r: usize, opts: &TranscriptionSettings) -> (Vertex, Layout) {
     let l = Layout::new(p.dimension, g.order);
-    let mut constraints = cons::control_points_in_region(&l, &g.regions[r]);
+    let region = &g.regions[r];
+    let faces = match region {
+        ConvexSet::HPolytope(h) => h.num_faces(),
+        _ => 0,
+    };
+    let (mut constraints, mut restriction_only) = (Vec::new(), Vec::new());
+    for k in 0..=l.order {
+        let rows = cons::point_in_set(region, |j| l.r(k, j));
+        let interior = k > 0 && k < l.order;
+        if interior && faces >= opts.interior_rows_min_faces {
+            restriction_only.extend(rows);
+        } else {
+            constraints.extend(rows);
+        }
+    }
     if l.has_h() {
         constraints.push(cons::duration_bounds(&l, g.h_min, g.h_max));
         if let Some(v) = &g.velocity_bounds {
@@ -62,9 +79,27 @@ fn region_vertex(p: &Problem, g: &Subgraph, gi: usize, r: usize) -> (Vertex, Lay
         dim: l.dim(),
         constraints,
         costs: segment_costs(&l, &g.costs),
+        restriction_only,
     };
-    let _ = gi;
     (v, l)
+}
+
+/// Options of the transcription.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TranscriptionSettings {
+    /// For H-polytope regions with at least this many faces, only the first and last control
+    /// points are constrained to the region in the relaxation; the interior ones are kept for
+    /// the restriction, which adds them lazily (default 16: the 7-D IRIS regions of the iiwa
+    /// benchmark, 42-113 faces, where it halves the relaxation time and cuts the restrictions'
+    /// threefold with the same result; 2-D/3-D polygons and boxes keep every row).
+    /// `usize::MAX` turns it off.
+    pub interior_rows_min_faces: usize,
+}
+
+impl Default for TranscriptionSettings {
+    fn default() -> Self {
+        Self { interior_rows_min_faces: 16 }
+    }
 }
 
 /// A content hash of a set, so identical regions in several subgraphs share tests.
@@ -94,8 +129,15 @@ struct EdgeCandidate<'a> {
     conn: Option<usize>,
 }
 
+/// Results of intersection tests keyed by the content of the sets, shared between the
+/// transcriptions of the stages of one problem.
+#[derive(Debug, Default)]
+pub struct IntersectionCache {
+    known: std::sync::Mutex<HashMap<(u64, u64, u64), bool>>,
+}
+
 /// Runs the intersection tests of all candidates, in parallel, sharing identical tests.
-fn test_candidates(cands: &[EdgeCandidate]) -> Result<Vec<bool>, GeometryError> {
+fn test_candidates(cands: &[EdgeCandidate], cache: &IntersectionCache) -> Result<Vec<bool>, GeometryError> {
     let keys: Vec<(u64, u64, u64)> = cands
         .iter()
         .map(|c| {
@@ -107,8 +149,13 @@ fn test_candidates(cands: &[EdgeCandidate]) -> Result<Vec<bool>, GeometryError> 
     for (i, k) in keys.iter().enumerate() {
         first.entry(*k).or_insert(i);
     }
+    let known: HashMap<(u64, u64, u64), bool> = match cache.known.lock() {
+        Ok(k) => first.keys().filter_map(|key| k.get(key).map(|&b| (*key, b))).collect(),
+        Err(_) => HashMap::new(),
+    };
     let unique: Vec<usize> = {
-        let mut u: Vec<usize> = first.values().copied().collect();
+        let mut u: Vec<usize> =
+            first.iter().filter(|(k, _)| !known.contains_key(k)).map(|(_, &i)| i).collect();
         u.sort_unstable();
         u
     };
@@ -124,11 +171,25 @@ fn test_candidates(cands: &[EdgeCandidate]) -> Result<Vec<bool>, GeometryError> 
         })
         .collect();
     let by_first: HashMap<usize, bool> = results?.into_iter().collect();
-    Ok(keys.iter().map(|k| by_first[&first[k]]).collect())
+    if let Ok(mut k) = cache.known.lock() {
+        for (&i, &b) in &by_first {
+            k.insert(keys[i], b);
+        }
+    }
+    Ok(keys.iter().map(|k| known.get(k).copied().unwrap_or_else(|| by_first[&first[k]])).collect())
+}
+
+/// Builds the graph of convex sets for `p` (assumed validated) with default settings.
+pub fn transcribe(p: &Problem) -> Result<Transcription, GeometryError> {
+    transcribe_with(p, &TranscriptionSettings::default(), &IntersectionCache::default())
 }
 
 /// Builds the graph of convex sets for `p` (assumed validated).
-pub fn transcribe(p: &Problem) -> Result<Transcription, GeometryError> {
+pub fn transcribe_with(
+    p: &Problem,
+    opts: &TranscriptionSettings,
+    cache: &IntersectionCache,
+) -> Result<Transcription, GeometryError> {
     let mut graph = Graph::new();
     let mut kinds = Vec::new();
     let mut layouts = Vec::new();
@@ -136,7 +197,7 @@ pub fn transcribe(p: &Problem) -> Result<Transcription, GeometryError> {
     for (gi, g) in p.subgraphs.iter().enumerate() {
         let mut row = Vec::new();
         for r in 0..g.regions.len() {
-            let (v, l) = region_vertex(p, g, gi, r);
+            let (v, l) = region_vertex(p, g, r, opts);
             row.push(graph.add_vertex(v));
             kinds.push(VertexKind::Region { subgraph: gi, region: r });
             layouts.push(l);
@@ -183,7 +244,7 @@ pub fn transcribe(p: &Problem) -> Result<Transcription, GeometryError> {
             }
         }
     }
-    let keep = test_candidates(&cands)?;
+    let keep = test_candidates(&cands, cache)?;
     let region_of = |v: VertexId| match kinds[v] {
         VertexKind::Region { subgraph, .. } => subgraph,
         VertexKind::Dummy => usize::MAX,
@@ -221,7 +282,17 @@ pub fn transcribe(p: &Problem) -> Result<Transcription, GeometryError> {
     };
     let source = terminal(p.source, true, &mut graph);
     let target = terminal(p.target, false, &mut graph);
-    Ok(Transcription { graph, source, target, kinds, layouts })
+    let twin = (0..kinds.len())
+        .map(|v| match kinds[v] {
+            VertexKind::Region { subgraph, region } => {
+                let regions = &p.subgraphs[subgraph].regions;
+                let first = (0..region).find(|&r| regions[r] == regions[region]).unwrap_or(region);
+                ids[subgraph][first]
+            }
+            VertexKind::Dummy => v,
+        })
+        .collect();
+    Ok(Transcription { graph, source, target, kinds, layouts, twin })
 }
 
 /// Constraints of an edge between two regions of subgraph `g`: C0 and the continuity
