@@ -61,6 +61,9 @@ pub fn run(a: &PlanArgs) -> u8 {
             return EXIT_BAD_INPUT;
         }
     };
+    if problem.solver.nonlinear {
+        eprintln!("warning: solver.nonlinear: nonlinear rounding is not available yet; this is the convex GCS result (derivative bounds and continuity through their surrogates)");
+    }
     let result = plan(&problem, &PlannerSettings::default());
     let json = write_trajectory_json(&result, &problem);
     if let Err(e) = write_json(&a.out, &json) {

@@ -57,6 +57,9 @@ fn stats_json(s: &GraphStats) -> Value {
         "conic_socs": s.conic_socs,
         "relaxation_iterations": s.relaxation_iterations,
         "relaxation_solver_s": s.relaxation_solver_s,
+        "relaxation_build_s": s.relaxation_build_s,
+        "restriction_solver_s": s.restriction_solver_s,
+        "rounding_draw_s": s.rounding_draw_s,
     })
 }
 

@@ -78,6 +78,12 @@ pub struct GraphStats {
     pub relaxation_iterations: u32,
     /// Clarabel's time for the relaxation, seconds.
     pub relaxation_solver_s: f64,
+    /// Time to build the relaxation's conic program, seconds.
+    pub relaxation_build_s: f64,
+    /// Clarabel's time for all restrictions together (they run in parallel), seconds.
+    pub restriction_solver_s: f64,
+    /// Time to draw and rank the rounded paths, seconds.
+    pub rounding_draw_s: f64,
 }
 
 /// The result of planning.

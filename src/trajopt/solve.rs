@@ -107,6 +107,9 @@ fn combine(problem: &Problem, stages: &[Stage], results: Vec<PlanResult>) -> Pla
         out.stats.conic_socs += r.stats.conic_socs;
         out.stats.relaxation_iterations += r.stats.relaxation_iterations;
         out.stats.relaxation_solver_s += r.stats.relaxation_solver_s;
+        out.stats.relaxation_build_s += r.stats.relaxation_build_s;
+        out.stats.restriction_solver_s += r.stats.restriction_solver_s;
+        out.stats.rounding_draw_s += r.stats.rounding_draw_s;
         for c in &r.candidates {
             let mut c = c.clone();
             c.path = map(s, &c.path);
@@ -231,6 +234,7 @@ fn plan_whole(
     (stats.conic_vars, stats.conic_rows, stats.conic_socs) = relax.size;
     stats.relaxation_iterations = relax.solution.iterations;
     stats.relaxation_solver_s = relax.solution.solve_time_s;
+    stats.relaxation_build_s = relax.build_time_s;
     match relax.status {
         ConicStatus::Solved => {}
         ConicStatus::Infeasible => {
@@ -277,6 +281,7 @@ fn plan_whole(
         })
         .collect();
     // Ask for more paths than needed, then drop those that only swap identical regions.
+    let t_draw = Instant::now();
     let wanted = rounding.max_rounded_paths;
     let ask = RoundingSettings { max_rounded_paths: wanted.saturating_mul(4), ..rounding.clone() };
     let mut seen = std::collections::HashSet::new();
@@ -286,6 +291,7 @@ fn plan_whole(
             .filter(|p| seen.insert(path_vertices(g, p).iter().map(|&v| tr.twin[v]).collect::<Vec<_>>()))
             .take(wanted)
             .collect();
+    stats.rounding_draw_s = t_draw.elapsed().as_secs_f64();
     let restrictions: Vec<Restriction> = paths
         .par_iter()
         .map(|p| {
@@ -295,6 +301,7 @@ fn plan_whole(
         })
         .collect();
     timing.rounding = t2.elapsed().as_secs_f64();
+    stats.restriction_solver_s = restrictions.iter().map(|r| r.solution.solve_time_s).sum();
 
     let candidates: Vec<Candidate> = restrictions
         .iter()

@@ -127,6 +127,8 @@ struct EdgeCandidate<'a> {
     sets: [&'a ConvexSet; 2],
     subspace: Option<&'a ConvexSet>,
     conn: Option<usize>,
+    /// Also add the reverse edge (pairs inside a subgraph are tested once).
+    mirror: bool,
 }
 
 /// Results of intersection tests keyed by the content of the sets, shared between the
@@ -136,8 +138,36 @@ pub struct IntersectionCache {
     known: std::sync::Mutex<HashMap<(u64, u64, u64), bool>>,
 }
 
-/// Runs the intersection tests of all candidates, in parallel, sharing identical tests.
+/// Runs the intersection tests of all candidates, in parallel: closed forms for boxes and
+/// points, LPs (shared between identical pairs through `cache`) for polytopes.
 fn test_candidates(cands: &[EdgeCandidate], cache: &IntersectionCache) -> Result<Vec<bool>, GeometryError> {
+    let cheap = |c: &EdgeCandidate| {
+        c.sets.iter().chain(c.subspace.as_ref()).all(|s| !matches!(s, ConvexSet::HPolytope(_)))
+    };
+    let (easy, hard): (Vec<usize>, Vec<usize>) = (0..cands.len()).partition(|&i| cheap(&cands[i]));
+    let easy_results: Result<Vec<bool>, GeometryError> = easy
+        .par_iter()
+        .map(|&i| {
+            let c = &cands[i];
+            let mut sets: Vec<&ConvexSet> = c.sets.to_vec();
+            sets.extend(c.subspace);
+            intersects_all(&sets, INTERSECTION_TOL)
+        })
+        .collect();
+    let hard_cands: Vec<&EdgeCandidate> = hard.iter().map(|&i| &cands[i]).collect();
+    let hard_results = test_with_cache(&hard_cands, cache)?;
+    let mut out = vec![false; cands.len()];
+    for (&i, b) in easy.iter().zip(easy_results?) {
+        out[i] = b;
+    }
+    for (&i, b) in hard.iter().zip(hard_results) {
+        out[i] = b;
+    }
+    Ok(out)
+}
+
+/// Intersection tests through the content-keyed cache.
+fn test_with_cache(cands: &[&EdgeCandidate], cache: &IntersectionCache) -> Result<Vec<bool>, GeometryError> {
     let keys: Vec<(u64, u64, u64)> = cands
         .iter()
         .map(|c| {
@@ -214,18 +244,12 @@ pub fn transcribe_with(
         }
         match &g.edges {
             EdgeRule::Intersecting => {
+                // Each unordered pair is tested once; both directions are added below.
                 for i in 0..g.regions.len() {
-                    for j in 0..g.regions.len() {
-                        if i != j {
-                            let sets = [&g.regions[i], &g.regions[j]];
-                            cands.push(EdgeCandidate {
-                                u: ids[gi][i],
-                                v: ids[gi][j],
-                                sets,
-                                subspace: None,
-                                conn: None,
-                            });
-                        }
+                    for j in i + 1..g.regions.len() {
+                        let sets = [&g.regions[i], &g.regions[j]];
+                        let (u, v) = (ids[gi][i], ids[gi][j]);
+                        cands.push(EdgeCandidate { u, v, sets, subspace: None, conn: None, mirror: true });
                     }
                 }
             }
@@ -240,7 +264,8 @@ pub fn transcribe_with(
             for j in 0..b.regions.len() {
                 let sets = [&a.regions[i], &b.regions[j]];
                 let (u, v) = (ids[c.from][i], ids[c.to][j]);
-                cands.push(EdgeCandidate { u, v, sets, subspace: c.subspace.as_ref(), conn: Some(ci) });
+                let subspace = c.subspace.as_ref();
+                cands.push(EdgeCandidate { u, v, sets, subspace, conn: Some(ci), mirror: false });
             }
         }
     }
@@ -253,13 +278,31 @@ pub fn transcribe_with(
         let g = &p.subgraphs[region_of(u)];
         graph.add_edge(u, v, internal_edge(&layouts[u], &layouts[v], g), Vec::new());
     }
-    for (c, _) in cands.iter().zip(&keep).filter(|(_, k)| **k) {
+    // Edges in a fixed order (i → j for all i ≠ j, row by row; then connections), so that
+    // edge ids, and with them the seeded rounding, do not depend on how pairs were tested.
+    let mut internal: HashMap<(VertexId, VertexId), bool> = HashMap::new();
+    for (c, &k) in cands.iter().zip(&keep).filter(|(c, _)| c.mirror) {
+        internal.insert((c.u, c.v), k);
+        internal.insert((c.v, c.u), k);
+    }
+    for (gi, g) in p.subgraphs.iter().enumerate() {
+        if g.order == 0 || g.edges != EdgeRule::Intersecting {
+            continue;
+        }
+        for i in 0..g.regions.len() {
+            for j in (0..g.regions.len()).filter(|&j| j != i) {
+                let (u, v) = (ids[gi][i], ids[gi][j]);
+                if internal.get(&(u, v)).copied().unwrap_or(false) {
+                    graph.add_edge(u, v, internal_edge(&layouts[u], &layouts[v], g), Vec::new());
+                }
+            }
+        }
+    }
+    for (c, _) in cands.iter().zip(&keep).filter(|(c, k)| **k && !c.mirror) {
         let (lu, lv) = (layouts[c.u], layouts[c.v]);
-        let constraints = match c.conn {
-            None => internal_edge(&lu, &lv, &p.subgraphs[region_of(c.u)]),
-            Some(ci) => connection_edge(p, &p.connections[ci], &lu, &lv),
-        };
-        graph.add_edge(c.u, c.v, constraints, Vec::new());
+        if let Some(ci) = c.conn {
+            graph.add_edge(c.u, c.v, connection_edge(p, &p.connections[ci], &lu, &lv), Vec::new());
+        }
     }
 
     // Sources and targets: the single region, or a dummy joined to every region.

@@ -1,0 +1,61 @@
+//! Hierarchical problems through the convex pipeline: a passage subspace between two copies
+//! of a scene, multi-start/multi-goal through dummy vertices, zero derivatives at joints.
+//! (These benchmark files ask for nonlinear rounding, which is a later milestone; the convex
+//! result must still respect every linear constraint: regions, subspace, zero derivatives,
+//! velocity bounds, C0.)
+
+use gcs_planner::geometry::ConvexSet;
+use gcs_planner::io::read_problem_file;
+use gcs_planner::trajopt::{plan, PlanStatus, PlannerSettings};
+use std::path::PathBuf;
+
+fn shared(name: &str) -> Option<PathBuf> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/benchmarks").join(name);
+    p.exists().then_some(p).or_else(|| {
+        eprintln!("skipping: {name} not found");
+        None
+    })
+}
+
+/// Violations the convex pipeline may leave (exact derivative bounds, C^k of q(t) for k ≥ 1).
+fn is_nonlinear_violation(v: &str) -> bool {
+    v.contains("derivative2") || v.contains("derivative 1 jumps") || v.contains("derivative 2 jumps")
+}
+
+#[test]
+fn passage_goes_through_the_subspace_with_zero_end_velocities() {
+    let Some(path) = shared("2d_passage.json") else { return };
+    let p = read_problem_file(&path).expect("parses");
+    let r = plan(&p, &PlannerSettings::default());
+    assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.error);
+    let traj = r.trajectory.as_ref().expect("trajectory");
+    let (before, after) =
+        (p.subgraph_index("before").expect("before"), p.subgraph_index("after").expect("after"));
+    let k = traj.segments.iter().position(|s| s.subgraph == after).expect("reaches the second copy");
+    assert!(k > 0 && traj.segments[k - 1].subgraph == before);
+    let joint = traj.segments[k].curve.eval(0.0);
+    let Some(ConvexSet::Box(b)) = &p.connections[1].subspace else { panic!("the passage is a box") };
+    assert!(b.contains(&joint, 1e-6), "joint {joint:?} outside the passage {b:?}");
+    assert!(traj.velocity(0.0).expect("v").amax() < 1e-6);
+    assert!(traj.acceleration(traj.end_time()).expect("a").amax() < 1e-5);
+    let check = r.check.expect("check");
+    let others: Vec<_> = check.violations.iter().filter(|v| !is_nonlinear_violation(v)).collect();
+    assert!(others.is_empty(), "{others:?}");
+}
+
+#[test]
+fn multi_start_and_goal_use_one_of_the_given_sets() {
+    let Some(path) = shared("2d_multi.json") else { return };
+    let p = read_problem_file(&path).expect("parses");
+    let r = plan(&p, &PlannerSettings::default());
+    assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.error);
+    let traj = r.trajectory.as_ref().expect("trajectory");
+    let (start, end) = (traj.position(0.0).expect("q0"), traj.position(traj.end_time()).expect("q1"));
+    let src = &p.subgraphs[p.source];
+    let tgt = &p.subgraphs[p.target];
+    assert!(src.regions.iter().any(|s| s.contains(&start, 1e-6)), "start {start:?}");
+    assert!(tgt.regions.iter().any(|s| s.contains(&end, 1e-6)), "end {end:?}");
+    let check = r.check.expect("check");
+    let others: Vec<_> = check.violations.iter().filter(|v| !is_nonlinear_violation(v)).collect();
+    assert!(others.is_empty(), "{others:?}");
+}
