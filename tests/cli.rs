@@ -214,7 +214,8 @@ fn without_timing(mut v: Value) -> Value {
     let o = v.as_object_mut().expect("trajectory object");
     o.remove("timing_s");
     if let Some(s) = o.get_mut("stats").and_then(Value::as_object_mut) {
-        s.remove("relaxation_solver_s");
+        // Every stats entry measured in seconds is a timing.
+        s.retain(|k, _| !k.ends_with("_s"));
     }
     if let Some(cs) = o.get_mut("candidates").and_then(Value::as_array_mut) {
         for c in cs {
