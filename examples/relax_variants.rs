@@ -1,4 +1,4 @@
-//! Compares relaxation settings on problems: rounded cost, bound, median total time.
+//! Compares relaxation variants on problems: rounded cost, bound, median total time.
 //! Usage: cargo run --release --example relax_variants -- PROBLEM.json...
 use gcs_planner::io::read_problem_file;
 use gcs_planner::trajopt::{plan, PlannerSettings};
@@ -13,11 +13,9 @@ fn main() {
                 continue;
             }
         };
-        for tol in [1e-6, 1e-5, 1e-4] {
+        for copy_rows_max in [usize::MAX, 32] {
             let mut s = PlannerSettings::default();
-            s.relaxation.conic.tol_gap_abs = tol;
-            s.relaxation.conic.tol_gap_rel = tol;
-            s.relaxation.conic.tol_feas = tol;
+            s.relaxation.copy_rows_max = copy_rows_max;
             let mut times = Vec::new();
             let mut last = None;
             for _ in 0..5 {
@@ -28,7 +26,7 @@ fn main() {
             times.sort_by(f64::total_cmp);
             let Some(r) = last else { continue };
             println!(
-                "{arg}: tol {tol:e}: cost {:.4} relax {:.4} total {:.4} s iters {} check {}",
+                "{arg}: copy rows ≤ {copy_rows_max}: cost {:.4} bound {:.4} total {:.4} s relaxation iters {} check {}",
                 r.cost.unwrap_or(f64::NAN),
                 r.relaxation_cost.unwrap_or(f64::NAN),
                 times[2],

@@ -104,3 +104,23 @@ fn interior_rows_left_to_the_restriction_give_the_same_plan() {
     assert!(lazy_bound <= full_bound + 1e-5, "the looser relaxation's bound {lazy_bound} > {full_bound}");
     assert!(lazy_bound <= lazy_cost * (1.0 + 1e-5));
 }
+
+#[test]
+fn the_relaxation_is_chosen_in_the_solver_section() {
+    use gcs_planner::io::{parse_problem_str, FileFormat};
+    use gcs_planner::trajopt::problem::RelaxationKind;
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/problems/2d_gcs.json");
+    let text = std::fs::read_to_string(path).expect("bundled problem");
+    let with = |value: &str| text.replace("\"seed\": 0", &format!("\"seed\": 0, \"relaxation\": {value}"));
+    let tight = parse_problem_str(&with("\"tight\""), FileFormat::Json).expect("tight parses");
+    assert_eq!(tight.solver.relaxation, RelaxationKind::Tight);
+    let default = parse_problem_str(&text, FileFormat::Json).expect("parses");
+    assert_eq!(default.solver.relaxation, RelaxationKind::Fast);
+    let err = parse_problem_str(&with("\"medium\""), FileFormat::Json).expect_err("unknown kind");
+    assert!(err.to_string().contains("solver.relaxation") && err.to_string().contains("medium"), "{err}");
+    // The tight relaxation's bound is at least the fast one's, and both plans cost the same here.
+    let (rt, rf) = (plan(&tight, &PlannerSettings::default()), plan(&default, &PlannerSettings::default()));
+    let (bt, bf) = (rt.relaxation_cost.expect("bound"), rf.relaxation_cost.expect("bound"));
+    assert!(bt >= bf - 1e-5, "tight {bt} < fast {bf}");
+    assert!((rt.cost.expect("cost") - rf.cost.expect("cost")).abs() < 1e-5);
+}

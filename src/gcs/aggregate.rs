@@ -27,7 +27,13 @@ fn positions(dim: usize, vars: &[usize]) -> Vec<usize> {
 }
 
 /// Builds the aggregate relaxation over the `active` edges.
-pub(crate) fn build(graph: &Graph, source: VertexId, target: VertexId, active: &[bool]) -> Built {
+pub(crate) fn build(
+    graph: &Graph,
+    source: VertexId,
+    target: VertexId,
+    active: &[bool],
+    copy_rows_max: usize,
+) -> Built {
     let nv = graph.vertices.len();
     let ne = graph.edges.len();
     let (out, inc) = graph.incidence(active);
@@ -109,7 +115,8 @@ pub(crate) fn build(graph: &Graph, source: VertexId, target: VertexId, active: &
         for (vertex, pos, start) in [(u, tp, t0[e]), (v, hp, h0[e])] {
             let map = |i: usize| start + pos[i];
             for c in &graph.vertices[vertex].constraints {
-                if c.rows.iter().all(|r| r.terms.iter().all(|&(i, _)| pos[i] != usize::MAX)) {
+                let small = c.rows.len() <= copy_rows_max;
+                if small && c.rows.iter().all(|r| r.terms.iter().all(|&(i, _)| pos[i] != usize::MAX)) {
                     em.constraint(c, &map, p);
                 }
             }

@@ -33,6 +33,11 @@ pub struct RelaxationSettings {
     pub lean_tail_copies: bool,
     /// Add the two-cycle cuts `φ_uv + φ_vu ≤ Σ_in(v) φ` (default false).
     pub two_cycle_cuts: bool,
+    /// Aggregate formulation: a vertex-set constraint block is repeated on the edge copies
+    /// only if it has at most this many rows (default 32: the end points of a segment in a
+    /// large polytope are then constrained through the vertex's aggregate only; on the iiwa
+    /// tour this makes the relaxation 3× faster with the same rounded paths and a looser bound).
+    pub copy_rows_max: usize,
     /// Solver settings (default tolerances 1e-6: flows need no more).
     pub conic: ConicSettings,
 }
@@ -43,6 +48,7 @@ impl Default for RelaxationSettings {
             formulation: Formulation::VertexAggregate,
             lean_tail_copies: true,
             two_cycle_cuts: false,
+            copy_rows_max: 32,
             conic: ConicSettings {
                 tol_gap_abs: 1e-6,
                 tol_gap_rel: 1e-6,
@@ -276,7 +282,7 @@ fn solve_aggregate(
     settings: &RelaxationSettings,
 ) -> Relaxation {
     let t0 = Instant::now();
-    let built = super::aggregate::build(graph, source, target, active);
+    let built = super::aggregate::build(graph, source, target, active, settings.copy_rows_max);
     let build_time_s = t0.elapsed().as_secs_f64();
     let prog = &built.prog;
     let size = (prog.num_vars(), prog.num_rows(), prog.num_socs());
@@ -318,5 +324,5 @@ pub fn build_program(
     active: &[bool],
     _s: &RelaxationSettings,
 ) -> ConicProgram {
-    super::aggregate::build(graph, source, target, active).prog
+    super::aggregate::build(graph, source, target, active, _s.copy_rows_max).prog
 }

@@ -251,4 +251,7 @@ pub(crate) struct SolverFile {
     pub seed: Option<u64>,
     #[serde(default)]
     pub time_limit_s: Option<Num>,
+    /// `"fast"` (default) or `"tight"`: which convex relaxation (an extension of format 1).
+    #[serde(default)]
+    pub relaxation: Option<String>,
 }

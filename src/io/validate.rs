@@ -28,6 +28,7 @@ use super::error::ProblemError;
 use super::problem_file::{ConnectionFile, Num, ProblemFile, SolverFile, PROBLEM_FORMAT};
 use super::sets::{self, SetUse};
 use super::subgraph::{defaults, subgraph, Defaults};
+use crate::trajopt::problem::RelaxationKind;
 use crate::trajopt::{Connection, Problem, SolverOptions, Subgraph};
 
 /// Default smallest segment duration, seconds.
@@ -206,6 +207,17 @@ fn solver(s: Option<&SolverFile>) -> Result<SolverOptions, ProblemError> {
             return Err(ProblemError::invalid("solver.time_limit_s", format!("{t} must be > 0")))
         }
         t => t.map(|t| t.0),
+    };
+    o.relaxation = match s.relaxation.as_deref() {
+        None => o.relaxation,
+        Some("fast") => RelaxationKind::Fast,
+        Some("tight") => RelaxationKind::Tight,
+        Some(other) => {
+            return Err(ProblemError::invalid(
+                "solver.relaxation",
+                format!("`{other}` is not one of `fast`, `tight`"),
+            ))
+        }
     };
     Ok(o)
 }

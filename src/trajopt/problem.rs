@@ -117,6 +117,17 @@ pub enum Obstacle {
     },
 }
 
+/// Which convex relaxation the planner solves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RelaxationKind {
+    /// Vertex-aggregate relaxation; for polytopes of many faces only the segment end points
+    /// are in the relaxation's sets (interior control points are left to the restriction).
+    /// Fastest; same rounded paths on the benchmarks, looser lower bound.
+    Fast,
+    /// The textbook relaxation: per-edge copies of every vertex set in perspective.
+    Tight,
+}
+
 /// Solver options of a problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolverOptions {
@@ -130,11 +141,20 @@ pub struct SolverOptions {
     pub seed: u64,
     /// Wall-clock budget, seconds.
     pub time_limit_s: Option<f64>,
+    /// The convex relaxation (`"relaxation": "fast" | "tight"` in files).
+    pub relaxation: RelaxationKind,
 }
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        Self { nonlinear: false, max_rounded_paths: 5, max_rounding_trials: 100, seed: 0, time_limit_s: None }
+        Self {
+            nonlinear: false,
+            max_rounded_paths: 5,
+            max_rounding_trials: 100,
+            seed: 0,
+            time_limit_s: None,
+            relaxation: RelaxationKind::Fast,
+        }
     }
 }
 

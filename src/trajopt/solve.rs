@@ -3,7 +3,7 @@
 
 use super::check::check_trajectory;
 use super::decompose::{series_stages, Stage};
-use super::problem::Problem;
+use super::problem::{Problem, RelaxationKind};
 use super::result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
 use super::trajectory::{Segment, Trajectory};
 use super::transcribe::{
@@ -12,8 +12,8 @@ use super::transcribe::{
 use crate::bezier::BezierCurve;
 use crate::conic::{ConicSettings, ConicStatus};
 use crate::gcs::{
-    path_vertices, round_paths_with_costs, solve_relaxation, solve_restriction, RelaxationSettings,
-    Restriction, RoundingSettings,
+    path_vertices, round_paths_with_costs, solve_relaxation, solve_restriction, Formulation,
+    RelaxationSettings, Restriction, RoundingSettings,
 };
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -69,6 +69,18 @@ pub fn trajectory_of(t: &Transcription, r: &Restriction) -> Trajectory {
 /// that split in series at pinned points (see [`series_stages`]) are solved stage by stage.
 pub fn plan(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
     let t_all = Instant::now();
+    let tight;
+    let settings = match problem.solver.relaxation {
+        RelaxationKind::Fast => settings,
+        RelaxationKind::Tight => {
+            let mut s = settings.clone();
+            s.relaxation.formulation = Formulation::EdgeCopies;
+            s.relaxation.copy_rows_max = usize::MAX;
+            s.transcription.interior_rows_min_faces = usize::MAX;
+            tight = s;
+            &tight
+        }
+    };
     let Some(stages) = series_stages(problem) else {
         return plan_whole(problem, settings, deadline(problem, t_all), &IntersectionCache::default());
     };
