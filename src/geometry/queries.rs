@@ -14,6 +14,64 @@ use super::{check_tol, AxisBox, ConvexSet, GeometryError, HPolytope};
 use crate::conic::ConicProgram;
 use nalgebra::DVector;
 
+/// Largest number of faces for which a 2-D polytope's vertices are enumerated directly.
+const POLYGON_MAX_FACES: usize = 64;
+
+/// Vertices of a bounded, non-degenerate 2-D polytope (None otherwise).
+fn polygon_vertices(h: &HPolytope) -> Option<Vec<[f64; 2]>> {
+    let m = h.a.nrows();
+    if m < 3 || m > POLYGON_MAX_FACES {
+        return None;
+    }
+    let scale = h.b.amax().max(1.0);
+    let mut out = Vec::new();
+    for i in 0..m {
+        for j in i + 1..m {
+            let (a1, a2) = ((h.a[(i, 0)], h.a[(i, 1)]), (h.a[(j, 0)], h.a[(j, 1)]));
+            let det = a1.0 * a2.1 - a1.1 * a2.0;
+            if det.abs() < 1e-12 * (a1.0.hypot(a1.1) * a2.0.hypot(a2.1)).max(1e-300) {
+                continue;
+            }
+            let x = (h.b[i] * a2.1 - a1.1 * h.b[j]) / det;
+            let y = (a1.0 * h.b[j] - h.b[i] * a2.0) / det;
+            let inside = (0..m).all(|k| {
+                let row = h.a[(k, 0)].hypot(h.a[(k, 1)]);
+                h.a[(k, 0)] * x + h.a[(k, 1)] * y <= h.b[k] + 1e-12 * scale * row.max(1.0)
+            });
+            if inside {
+                out.push([x, y]);
+            }
+        }
+    }
+    // Fewer than three distinct vertices: degenerate (a segment or a point) or unbounded.
+    let distinct = out
+        .iter()
+        .filter(|p| out.iter().any(|q| (p[0] - q[0]).abs() + (p[1] - q[1]).abs() > 1e-12 * scale))
+        .count();
+    (distinct >= 3).then_some(out)
+}
+
+/// Exact test for two 2-D polygons (polytopes or boxes) by separating axes: convex polygons are
+/// disjoint iff a face normal of one of them separates them; with `tol`, a separation of at most
+/// `tol` counts as touching. None when a set is not a bounded, non-degenerate polygon.
+fn intersects_polygons(a: &ConvexSet, b: &ConvexSet, tol: f64) -> Option<bool> {
+    let poly = |s: &ConvexSet| match s {
+        ConvexSet::HPolytope(h) => Some(h.clone()),
+        ConvexSet::Box(b) => Some(b.to_hpolytope()),
+        ConvexSet::Point(_) => None,
+    };
+    let (ha, hb) = (poly(a)?, poly(b)?);
+    let (va, vb) = (polygon_vertices(&ha)?, polygon_vertices(&hb)?);
+    let separates = |h: &HPolytope, other: &[[f64; 2]]| {
+        (0..h.a.nrows()).any(|i| {
+            let (x, y) = (h.a[(i, 0)], h.a[(i, 1)]);
+            let gap = other.iter().map(|v| x * v[0] + y * v[1]).fold(f64::INFINITY, f64::min) - h.b[i];
+            gap > tol * x.hypot(y)
+        })
+    };
+    Some(!separates(&ha, &vb) && !separates(&hb, &va))
+}
+
 /// True if `a` and `b` intersect or touch (see the module doc for `tol`). No LP for pairs
 /// involving a point or two boxes.
 pub fn intersects(a: &ConvexSet, b: &ConvexSet, tol: f64) -> Result<bool, GeometryError> {
@@ -40,6 +98,11 @@ pub fn intersects_all(sets: &[&ConvexSet], tol: f64) -> Result<bool, GeometryErr
         _ => None,
     }) {
         return Ok(sets.iter().all(|s| s.contains(p, tol)));
+    }
+    if let ([a, b], 2) = (sets, n) {
+        if let Some(verdict) = intersects_polygons(a, b, tol) {
+            return Ok(verdict);
+        }
     }
     let boxes: Vec<&AxisBox> = sets
         .iter()
@@ -219,5 +282,78 @@ mod tests {
             ub: DVector::from_vec(vec![0.0, 1.0]),
         });
         assert!(matches!(intersects(&a, &swapped, 1e-6), Err(GeometryError::BoundsSwapped { index: 0, .. })));
+    }
+}
+
+#[cfg(test)]
+mod polygon_tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// A regular polygon (`k` faces, circumradius 1, rotated by `phase`) around `c`.
+    fn polygon(c: [f64; 2], k: usize, phase: f64) -> HPolytope {
+        let apothem = (std::f64::consts::PI / k as f64).cos();
+        let mut a = DMatrix::zeros(k, 2);
+        let mut b = DVector::zeros(k);
+        for i in 0..k {
+            let t = phase + 2.0 * std::f64::consts::PI * i as f64 / k as f64;
+            a[(i, 0)] = t.cos();
+            a[(i, 1)] = t.sin();
+            b[i] = apothem + t.cos() * c[0] + t.sin() * c[1];
+        }
+        HPolytope::new(a, b).expect("polygon")
+    }
+
+    /// The prism `polygon × [0, 1]`: intersection tests on prisms take the LP path.
+    fn prism(h: &HPolytope) -> ConvexSet {
+        let m = h.a.nrows();
+        let mut a = DMatrix::zeros(m + 2, 3);
+        let mut b = DVector::zeros(m + 2);
+        for i in 0..m {
+            a[(i, 0)] = h.a[(i, 0)];
+            a[(i, 1)] = h.a[(i, 1)];
+            b[i] = h.b[i];
+        }
+        a[(m, 2)] = 1.0;
+        b[m] = 1.0;
+        a[(m + 1, 2)] = -1.0;
+        ConvexSet::HPolytope(HPolytope::new(a, b).expect("prism"))
+    }
+
+    #[test]
+    fn separating_axes_agree_with_the_lp() {
+        let mut agree = 0;
+        for i in 0..200 {
+            let t = i as f64 * 0.37;
+            let r = 0.8 + 1.6 * (i as f64 * 0.618_034).fract();
+            let (p, q) =
+                (polygon([0.0, 0.0], 3 + i % 5, t), polygon([r * t.cos(), r * t.sin()], 3 + i % 7, 0.5 * t));
+            let (a, b) = (ConvexSet::HPolytope(p.clone()), ConvexSet::HPolytope(q.clone()));
+            let fast = intersects(&a, &b, 1e-9).expect("2-D test");
+            let lp = intersects(&prism(&p), &prism(&q), 1e-9).expect("3-D test");
+            assert_eq!(fast, lp, "case {i}");
+            agree += usize::from(fast);
+        }
+        // Both outcomes occur.
+        assert!(agree > 20 && agree < 180, "{agree} intersecting of 200");
+    }
+
+    #[test]
+    fn touching_polygons_intersect() {
+        // Two unit squares sharing one corner only.
+        let sq = |x: f64, y: f64| {
+            ConvexSet::Box(
+                AxisBox::new(DVector::from_vec(vec![x, y]), DVector::from_vec(vec![x + 1.0, y + 1.0]))
+                    .expect("box"),
+            )
+        };
+        let diamond = {
+            let a = DMatrix::from_row_slice(4, 2, &[1.0, 1.0, -1.0, 1.0, 1.0, -1.0, -1.0, -1.0]);
+            ConvexSet::HPolytope(
+                HPolytope::new(a, DVector::from_vec(vec![1.0, 1.0, 1.0, 1.0])).expect("diamond"),
+            )
+        };
+        assert!(intersects(&sq(1.0, 0.0), &diamond, 1e-9).expect("test"));
+        assert!(!intersects(&sq(1.001, 0.0), &diamond, 1e-9).expect("test"));
     }
 }
