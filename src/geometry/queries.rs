@@ -20,7 +20,7 @@ const POLYGON_MAX_FACES: usize = 64;
 /// Vertices of a bounded, non-degenerate 2-D polytope (None otherwise).
 fn polygon_vertices(h: &HPolytope) -> Option<Vec<[f64; 2]>> {
     let m = h.a.nrows();
-    if m < 3 || m > POLYGON_MAX_FACES {
+    if !(3..=POLYGON_MAX_FACES).contains(&m) {
         return None;
     }
     let scale = h.b.amax().max(1.0);
