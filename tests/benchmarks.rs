@@ -93,3 +93,18 @@ fn series_decomposition_gives_the_whole_problems_answer() {
     let split = plan(&problem, &PlannerSettings::default()).relaxation_cost.expect("relaxation");
     assert!((whole.cost - split).abs() <= 1e-4 * split, "whole {} vs stages {split}", whole.cost);
 }
+
+#[test]
+fn local_search_improves_the_rounded_path_on_7d_boxes() {
+    // Off by default; with three rounds the best rounded path (7.161) is improved by
+    // inserting and swapping regions, below the 7.139 of the exhaustive short-path search.
+    let Some(path) = shared("7d_boxes.json") else { return };
+    let mut problem = read_problem_file(&path).expect("benchmark parses");
+    problem.solver.local_search = 3;
+    let r = plan(&problem, &PlannerSettings::default());
+    let cost = r.cost.expect("cost");
+    assert!(cost <= 7.139 + 1e-3, "cost {cost}");
+    assert!(cost >= r.relaxation_cost.expect("bound") - 1e-5);
+    assert!(r.check.expect("check").passed);
+    assert!(r.candidates.iter().any(|c| c.status.contains("local search")));
+}

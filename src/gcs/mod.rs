@@ -5,11 +5,13 @@
 mod aggregate;
 mod emit;
 pub mod graph;
+pub mod local_search;
 pub mod relaxation;
 pub mod restriction;
 pub mod rounding;
 
 pub use graph::{AffineExpr, ConeType, Constraint, Cost, Edge, EdgeId, Graph, Vertex, VertexId};
+pub use local_search::improve_path;
 pub use relaxation::{solve_relaxation, Formulation, Relaxation, RelaxationSettings};
 pub use restriction::{build_restriction, path_cost, path_vertices, solve_restriction, Restriction};
 pub use rounding::{round_paths, round_paths_with_costs, RoundingSettings};

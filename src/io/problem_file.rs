@@ -254,4 +254,7 @@ pub(crate) struct SolverFile {
     /// `"fast"` (default) or `"tight"`: which convex relaxation (an extension of format 1).
     #[serde(default)]
     pub relaxation: Option<String>,
+    /// Rounds of local search on the best rounded path (an extension of format 1).
+    #[serde(default)]
+    pub local_search: Option<usize>,
 }

@@ -208,6 +208,7 @@ fn solver(s: Option<&SolverFile>) -> Result<SolverOptions, ProblemError> {
         }
         t => t.map(|t| t.0),
     };
+    o.local_search = s.local_search.unwrap_or(0);
     o.relaxation = match s.relaxation.as_deref() {
         None => o.relaxation,
         Some("fast") => RelaxationKind::Fast,

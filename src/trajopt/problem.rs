@@ -143,6 +143,9 @@ pub struct SolverOptions {
     pub time_limit_s: Option<f64>,
     /// The convex relaxation (`"relaxation": "fast" | "tight"` in files).
     pub relaxation: RelaxationKind,
+    /// Rounds of local search (insert / remove / substitute one region) on the best rounded
+    /// path (`"local_search"` in files; default 0, off).
+    pub local_search: usize,
 }
 
 impl Default for SolverOptions {
@@ -154,6 +157,7 @@ impl Default for SolverOptions {
             seed: 0,
             time_limit_s: None,
             relaxation: RelaxationKind::Fast,
+            local_search: 0,
         }
     }
 }

@@ -12,7 +12,7 @@ use super::transcribe::{
 use crate::bezier::BezierCurve;
 use crate::conic::{ConicSettings, ConicStatus};
 use crate::gcs::{
-    path_vertices, round_paths_with_costs, solve_relaxation, solve_restriction, Formulation,
+    improve_path, path_vertices, round_paths_with_costs, solve_relaxation, solve_restriction, Formulation,
     RelaxationSettings, Restriction, RoundingSettings,
 };
 use nalgebra::DMatrix;
@@ -334,6 +334,24 @@ fn plan_whole(
         .filter(|(_, r)| r.solution.is_solved())
         .min_by(|a, b| a.1.cost.total_cmp(&b.1.cost))
         .map(|(i, _)| i);
+    let mut restrictions = restrictions;
+    let mut candidates = candidates;
+    if let (Some(i), true) = (best, problem.solver.local_search > 0) {
+        let t_ls = Instant::now();
+        let start = restrictions[i].clone();
+        let (improved, evaluated) =
+            improve_path(g, &active, start, problem.solver.local_search, &settings.restriction);
+        if improved.cost < restrictions[i].cost {
+            candidates.push(Candidate {
+                path: region_path(&tr, &improved.vertices),
+                cost: Some(improved.cost),
+                status: format!("solved (local search, {evaluated} paths tried)"),
+                time_s: t_ls.elapsed().as_secs_f64(),
+            });
+            restrictions[i] = improved;
+        }
+        timing.rounding += t_ls.elapsed().as_secs_f64();
+    }
     let mut result = PlanResult::failure(PlanStatus::Infeasible, "");
     result.relaxation_cost = Some(relax.cost);
     result.candidates = candidates;
