@@ -291,36 +291,6 @@ impl ConicProgram {
     }
 }
 
-impl ConicProgram {
-    /// Diagnostics: nonzeros of the KKT matrix `[P Aᵀ; A −I]` (upper triangle) and of its
-    /// LDLᵀ factor under AMD ordering, i.e. what one interior-point iteration costs.
-    /// Second-order cones are counted as diagonal blocks, which understates their fill.
-    #[doc(hidden)]
-    pub fn kkt_fill(&self) -> (usize, usize) {
-        use clarabel::qdldl::{QDLDLFactorisation, QDLDLSettingsBuilder};
-        let n = self.n_vars;
-        let m = self.k.len();
-        let mut trip: Vec<(usize, usize, f64)> = Vec::with_capacity(self.a.len() + n + m);
-        for j in 0..n {
-            trip.push((j, j, 1.0));
-        }
-        for &(r, c, v) in &self.a {
-            trip.push((c, n + r, v));
-        }
-        for r in 0..m {
-            trip.push((n + r, n + r, -1.0));
-        }
-        let kkt = csc_from_triplets(n + m, n + m, &trip, false);
-        let mut signs = vec![1i8; n];
-        signs.extend(std::iter::repeat_n(-1i8, m));
-        let opts = QDLDLSettingsBuilder::default().Dsigns(signs).logical(true).build().ok();
-        match QDLDLFactorisation::new(&kkt, opts) {
-            Ok(f) => (f.nnzA(), f.nnzL()),
-            Err(_) => (kkt.nnz(), 0),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -212,26 +212,44 @@ pub fn solve_relaxation(
     }
 
     let build_time_s = t0.elapsed().as_secs_f64();
-    let size = (prog.num_vars(), prog.num_rows(), prog.num_socs());
-    let solution = prog.solve(&settings.conic);
-    let mut flows = vec![0.0; ne];
-    let mut vertex_sums: Vec<Vec<f64>> = graph.vertices.iter().map(|v| vec![0.0; v.dim]).collect();
-    let mut vertex_flows = vec![0.0; nv];
-    if solution.is_solved() {
+    solve_and_read(graph, active, &prog, &phi, build_time_s, settings, |x, sums, vertex_flows, flows| {
         for e in (0..ne).filter(|&e| active[e]) {
-            flows[e] = solution.x[phi[e]].clamp(0.0, 1.0);
             let edge = &graph.edges[e];
-            vertex_flows[edge.v] += flows[e];
-            for (i, s) in vertex_sums[edge.v].iter_mut().enumerate() {
-                *s += solution.x[head0[e] + i];
+            for (i, s) in sums[edge.v].iter_mut().enumerate() {
+                *s += x[head0[e] + i];
             }
             if !full_on_in[edge.u] {
                 vertex_flows[edge.u] += flows[e];
-                for (slot, s) in vertex_sums[edge.u].iter_mut().enumerate() {
-                    *s += solution.x[tail0[e] + slot];
+                for (slot, s) in sums[edge.u].iter_mut().enumerate() {
+                    *s += x[tail0[e] + slot];
                 }
             }
         }
+    })
+}
+
+/// Solves a built relaxation and reads its flows (and the flow into every head vertex);
+/// `read(x, vertex_sums, vertex_flows, flows)` adds what depends on the formulation.
+fn solve_and_read(
+    graph: &Graph,
+    active: &[bool],
+    prog: &ConicProgram,
+    phi: &[Var],
+    build_time_s: f64,
+    settings: &RelaxationSettings,
+    read: impl FnOnce(&[f64], &mut [Vec<f64>], &mut [f64], &[f64]),
+) -> Relaxation {
+    let size = (prog.num_vars(), prog.num_rows(), prog.num_socs());
+    let solution = prog.solve(&settings.conic);
+    let mut flows = vec![0.0; graph.edges.len()];
+    let mut vertex_sums: Vec<Vec<f64>> = graph.vertices.iter().map(|v| vec![0.0; v.dim]).collect();
+    let mut vertex_flows = vec![0.0; graph.vertices.len()];
+    if solution.is_solved() {
+        for e in (0..graph.edges.len()).filter(|&e| active[e]) {
+            flows[e] = solution.x[phi[e]].clamp(0.0, 1.0);
+            vertex_flows[graph.edges[e].v] += flows[e];
+        }
+        read(&solution.x, &mut vertex_sums, &mut vertex_flows, &flows);
     }
     Relaxation {
         status: solution.status,
@@ -284,45 +302,20 @@ fn solve_aggregate(
     let t0 = Instant::now();
     let built = super::aggregate::build(graph, source, target, active, settings.copy_rows_max);
     let build_time_s = t0.elapsed().as_secs_f64();
-    let prog = &built.prog;
-    let size = (prog.num_vars(), prog.num_rows(), prog.num_socs());
-    let solution = prog.solve(&settings.conic);
-    let ne = graph.edges.len();
-    let nv = graph.vertices.len();
-    let mut flows = vec![0.0; ne];
-    let mut vertex_sums: Vec<Vec<f64>> = graph.vertices.iter().map(|v| vec![0.0; v.dim]).collect();
-    let mut vertex_flows = vec![0.0; nv];
-    if solution.is_solved() {
-        for e in (0..ne).filter(|&e| active[e]) {
-            flows[e] = solution.x[built.phi[e]].clamp(0.0, 1.0);
-            vertex_flows[graph.edges[e].v] += flows[e];
-        }
-        vertex_flows[source] = 1.0;
-        for v in (0..nv).filter(|&v| built.y0[v] != usize::MAX) {
-            let d = graph.vertices[v].dim;
-            vertex_sums[v].copy_from_slice(&solution.x[built.y0[v]..built.y0[v] + d]);
-        }
-    }
-    Relaxation {
-        status: solution.status,
-        cost: solution.objective,
-        flows,
-        vertex_sums,
-        vertex_flows,
-        size,
+    let y0 = &built.y0;
+    solve_and_read(
+        graph,
+        active,
+        &built.prog,
+        &built.phi,
         build_time_s,
-        solution,
-    }
-}
-
-/// Diagnostics: the aggregate relaxation's conic program, unsolved.
-#[doc(hidden)]
-pub fn build_program(
-    graph: &Graph,
-    source: VertexId,
-    target: VertexId,
-    active: &[bool],
-    _s: &RelaxationSettings,
-) -> ConicProgram {
-    super::aggregate::build(graph, source, target, active, _s.copy_rows_max).prog
+        settings,
+        |x, sums, vertex_flows, _| {
+            vertex_flows[source] = 1.0;
+            for (v, sum) in sums.iter_mut().enumerate().filter(|(v, _)| y0[*v] != usize::MAX) {
+                let d = sum.len();
+                sum.copy_from_slice(&x[y0[v]..y0[v] + d]);
+            }
+        },
+    )
 }

@@ -70,9 +70,8 @@ pub fn series_stages(p: &Problem) -> Option<Vec<Stage>> {
             continue;
         }
         let reenters = p.connections.iter().any(|d| !before[d.from] && before[d.to]);
-        let leaves =
-            p.connections.iter().enumerate().any(|(di, d)| di != ci && before[d.from] && !before[d.to]);
-        if !reenters && !leaves {
+        // No other connection can leave the "before" side: its head would be reachable.
+        if !reenters {
             cuts.push((ci, before));
         }
     }

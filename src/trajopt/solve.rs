@@ -81,14 +81,17 @@ pub fn plan(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
             &tight
         }
     };
-    let Some(stages) = series_stages(problem) else {
-        return plan_whole(problem, settings, deadline(problem, t_all), &IntersectionCache::default());
-    };
     let end = deadline(problem, t_all);
     let cache = IntersectionCache::default();
-    let results: Vec<PlanResult> =
-        stages.par_iter().map(|s| plan_whole(&s.problem, settings, end, &cache)).collect();
-    let mut out = combine(problem, &stages, results);
+    let mut out = match series_stages(problem) {
+        None => plan_whole(problem, settings, end, &cache),
+        Some(stages) => {
+            let results: Vec<PlanResult> =
+                stages.par_iter().map(|s| plan_whole(&s.problem, settings, end, &cache)).collect();
+            combine(&stages, results)
+        }
+    };
+    // The checker runs once, on the whole trajectory against the original problem.
     if let Some(traj) = &out.trajectory {
         let t = Instant::now();
         out.check = Some(check_trajectory(problem, traj));
@@ -99,7 +102,7 @@ pub fn plan(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
 }
 
 /// Joins the stage results into one result for the original problem.
-fn combine(problem: &Problem, stages: &[Stage], results: Vec<PlanResult>) -> PlanResult {
+fn combine(stages: &[Stage], results: Vec<PlanResult>) -> PlanResult {
     let map = |s: &Stage, path: &[RegionRef]| -> Vec<RegionRef> {
         path.iter().filter_map(|&(g, r)| s.origin[g].map(|o| (o, r))).collect()
     };
@@ -146,7 +149,6 @@ fn combine(problem: &Problem, stages: &[Stage], results: Vec<PlanResult>) -> Pla
             time += t.duration();
         }
     }
-    let _ = problem;
     out.relaxation_cost = lower.is_finite().then_some(lower);
     if out.status == PlanStatus::Solved {
         out.cost = Some(cost);
@@ -372,9 +374,6 @@ fn plan_whole(
         Some(i) => {
             let r = &restrictions[i];
             let traj = trajectory_of(&tr, r);
-            let t3 = Instant::now();
-            result.check = Some(check_trajectory(problem, &traj));
-            timing.check = t3.elapsed().as_secs_f64();
             result.status = PlanStatus::Solved;
             result.error = None;
             result.cost = Some(r.cost);
