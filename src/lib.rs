@@ -10,5 +10,6 @@ pub mod conic;
 pub mod gcs;
 pub mod geometry;
 pub mod io;
+pub mod nonlinear;
 pub mod plot;
 pub mod trajopt;

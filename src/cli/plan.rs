@@ -61,8 +61,8 @@ pub fn run(a: &PlanArgs) -> u8 {
             return EXIT_BAD_INPUT;
         }
     };
-    if problem.solver.nonlinear {
-        eprintln!("warning: solver.nonlinear: nonlinear rounding is not available yet; this is the convex GCS result (derivative bounds and continuity through their surrogates)");
+    if !problem.solver.nonlinear && !problem.obstacles.is_empty() {
+        eprintln!("warning: obstacles are only used by nonlinear rounding (solver.nonlinear: true); this convex GCS result ignores them");
     }
     let result = plan(&problem, &PlannerSettings::default());
     let json = write_trajectory_json(&result, &problem);

@@ -75,6 +75,10 @@ pub struct ConicSolution {
     pub raw_status: String,
     /// Primal values, one per variable (meaningful only when solved).
     pub x: Vec<f64>,
+    /// Dual values, one per row in the order rows were added (meaningful only when solved):
+    /// `∇f(x) = Σᵣ zᵣ·∇eᵣ(x)` for rows `eᵣ(x) ∈ K`, so `zᵣ ≥ 0` on inequality rows and
+    /// `−zᵣ` is the sensitivity of the optimum to the row's constant.
+    pub z: Vec<f64>,
     /// Objective value including the constant offset.
     pub objective: f64,
     /// Interior-point iterations.
@@ -195,6 +199,7 @@ impl ConicProgram {
             status: ConicStatus::Failed,
             raw_status: why,
             x: vec![f64::NAN; n],
+            z: vec![f64::NAN; m],
             objective: f64::NAN,
             iterations: 0,
             solve_time_s: 0.0,
@@ -227,15 +232,9 @@ impl ConicProgram {
             .presolve_enable(true)
             .direct_solve_method("qdldl".to_string())
             .max_threads(1)
-            .iterative_refinement_max_iter(
-                std::env::var("IR_MAX").ok().and_then(|v| v.parse().ok()).unwrap_or(10),
-            )
-            .iterative_refinement_reltol(
-                std::env::var("IR_REL").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-13),
-            )
-            .iterative_refinement_abstol(
-                std::env::var("IR_ABS").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-12),
-            )
+            .iterative_refinement_max_iter(settings.refinement_max_iter)
+            .iterative_refinement_reltol(settings.refinement_tol)
+            .iterative_refinement_abstol(settings.refinement_tol)
             .build();
         let cl_settings = match built {
             Ok(s) => s,
@@ -259,6 +258,7 @@ impl ConicProgram {
             status,
             raw_status: format!("{:?}", sol.status),
             x: sol.x.clone(),
+            z: perm.iter().map(|&r| sol.z[r]).collect(),
             objective: sol.obj_val + self.objective_offset,
             iterations: sol.iterations,
             solve_time_s: sol.solve_time,
@@ -283,6 +283,7 @@ impl ConicProgram {
             status: if ok { ConicStatus::Solved } else { ConicStatus::Infeasible },
             raw_status: "empty".into(),
             x: Vec::new(),
+            z: vec![0.0; self.k.len()],
             objective: self.objective_offset,
             iterations: 0,
             solve_time_s: 0.0,
@@ -360,6 +361,22 @@ mod tests {
         let s = p.solve(&ConicSettings::default());
         assert!(s.is_solved());
         assert!((s.x[0] - 1.0).abs() < 1e-6 && s.objective.abs() < 1e-6);
+    }
+
+    #[test]
+    fn duals_give_the_sensitivity_of_the_optimum() {
+        // min x² − 2x·0 s.t. x ≥ c: optimum c², dF/dc = 2c; row e = x − c ≥ 0, −z·∂e/∂c = z.
+        let c = 1.5;
+        let mut p = ConicProgram::new();
+        let x = p.add_vars(1);
+        p.add_quadratic_cost(x, x, 2.0);
+        p.add_bounds(x, -10.0, 10.0);
+        p.add_ge0(&[(x, 1.0)], -c);
+        let s = p.solve(&ConicSettings::default());
+        assert!(s.is_solved());
+        assert_eq!(s.z.len(), 3);
+        assert!((s.z[2] - 2.0 * c).abs() < 1e-6, "{:?}", s.z);
+        assert!(s.z[0].abs() < 1e-6 && s.z[1].abs() < 1e-6);
     }
 
     #[test]

@@ -4,6 +4,7 @@
 
 mod aggregate;
 mod emit;
+pub(crate) use emit::Emitter;
 pub mod graph;
 pub mod local_search;
 pub mod relaxation;

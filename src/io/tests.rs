@@ -52,7 +52,14 @@ fn result() -> PlanResult {
             Candidate { path: vec![(1, 0), (1, 1)], cost: Some(3.5), status: "solved".into(), time_s: 0.01 },
             Candidate { path: vec![(1, 1)], cost: None, status: "infeasible".into(), time_s: 0.02 },
         ],
-        timing: Timing { total: 0.1, transcription: 0.01, relaxation: 0.05, rounding: 0.03, check: 0.01 },
+        timing: Timing {
+            total: 0.1,
+            transcription: 0.01,
+            relaxation: 0.05,
+            rounding: 0.03,
+            nonlinear: 0.0,
+            check: 0.01,
+        },
         stats: Default::default(),
         check: Some(CheckReport { passed: true, violations: vec![], metrics: vec![("worst".into(), 0.5)] }),
     }

@@ -60,6 +60,7 @@ fn stats_json(s: &GraphStats) -> Value {
         "relaxation_build_s": s.relaxation_build_s,
         "restriction_solver_s": s.restriction_solver_s,
         "rounding_draw_s": s.rounding_draw_s,
+        "scp_iterations": s.scp_iterations,
     })
 }
 
@@ -90,7 +91,7 @@ pub fn write_trajectory_json(result: &PlanResult, problem: &Problem) -> Value {
     out.insert(
         "timing_s".into(),
         json!({ "total": t.total, "transcription": t.transcription, "relaxation": t.relaxation,
-                "rounding": t.rounding, "check": t.check }),
+                "rounding": t.rounding, "nonlinear": t.nonlinear, "check": t.check }),
     );
     if result.status != PlanStatus::Solved {
         let why = result.error.clone().unwrap_or_else(|| result.status.as_str().to_string());

@@ -16,6 +16,7 @@ pub mod constraints;
 pub mod costs;
 pub mod decompose;
 pub mod layout;
+pub mod refine;
 pub mod solve;
 pub mod transcribe;
 

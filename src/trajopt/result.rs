@@ -55,6 +55,8 @@ pub struct Timing {
     pub relaxation: f64,
     /// Rounding: path draws and all restriction solves.
     pub rounding: f64,
+    /// Nonlinear refinement of the rounded paths (SCP), when asked for.
+    pub nonlinear: f64,
     /// The independent check.
     pub check: f64,
 }
@@ -84,6 +86,8 @@ pub struct GraphStats {
     pub restriction_solver_s: f64,
     /// Time to draw and rank the rounded paths, seconds.
     pub rounding_draw_s: f64,
+    /// SCP iterations (convex solves) over all refined candidates.
+    pub scp_iterations: usize,
 }
 
 /// The result of planning.

@@ -4,6 +4,7 @@
 use super::check::check_trajectory;
 use super::decompose::{series_stages, Stage};
 use super::problem::{Problem, RelaxationKind};
+use super::refine::{refine_all, RefineSettings};
 use super::result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
 use super::trajectory::{Segment, Trajectory};
 use super::transcribe::{
@@ -30,6 +31,8 @@ pub struct PlannerSettings {
     pub restriction: ConicSettings,
     /// Rounding; `max_rounded_paths`, `max_rounding_trials` and `seed` are taken from the problem.
     pub rounding: RoundingSettings,
+    /// The nonlinear refinement of rounded paths (when the problem asks for it).
+    pub nonlinear: RefineSettings,
 }
 
 /// Regions of the non-point segments of a vertex path.
@@ -114,6 +117,8 @@ fn combine(stages: &[Stage], results: Vec<PlanResult>) -> PlanResult {
         out.timing.transcription += r.timing.transcription;
         out.timing.relaxation += r.timing.relaxation;
         out.timing.rounding += r.timing.rounding;
+        out.timing.nonlinear += r.timing.nonlinear;
+        out.stats.scp_iterations += r.stats.scp_iterations;
         out.stats.vertices += r.stats.vertices;
         out.stats.edges += r.stats.edges;
         out.stats.active_edges += r.stats.active_edges;
@@ -356,10 +361,43 @@ fn plan_whole(
     }
     let mut result = PlanResult::failure(PlanStatus::Infeasible, "");
     result.relaxation_cost = Some(relax.cost);
-    result.candidates = candidates;
     let timed_out = restrictions.iter().any(|r| r.solution.raw_status == "MaxTime");
+    let mut best = best;
+    let mut refined_ok = false;
+    if problem.solver.nonlinear {
+        let t3 = Instant::now();
+        let mut scp = settings.nonlinear.clone();
+        scp.time_limit_s = scp.time_limit_s.min(remaining(end));
+        let solved: Vec<usize> =
+            (0..restrictions.len()).filter(|&i| restrictions[i].solution.is_solved()).collect();
+        let inputs: Vec<(&[usize], &[Vec<f64>])> =
+            solved.iter().map(|&i| (&restrictions[i].vertices[..], &restrictions[i].values[..])).collect();
+        let refined = refine_all(problem, &tr, &inputs, &scp);
+        timing.nonlinear = t3.elapsed().as_secs_f64();
+        stats.scp_iterations = refined.iter().map(|r| r.solves).sum();
+        best = None;
+        let mut best_cost = f64::INFINITY;
+        for (&i, rf) in solved.iter().zip(&refined) {
+            let c = &mut candidates[i];
+            c.status = rf.status.clone();
+            c.time_s += rf.time_s;
+            c.cost = rf.feasible.then_some(rf.objective);
+            if rf.feasible && rf.objective < best_cost {
+                best_cost = rf.objective;
+                best = Some(i);
+                refined_ok = rf.finished;
+            }
+        }
+        for (&i, rf) in solved.iter().zip(refined) {
+            if rf.feasible {
+                restrictions[i].values = rf.values;
+                restrictions[i].cost = rf.objective;
+            }
+        }
+    }
+    result.candidates = candidates;
     match best {
-        None if timed_out => {
+        None if timed_out || (problem.solver.nonlinear && remaining(end) <= 1e-6) => {
             result.status = PlanStatus::TimeLimit;
             result.error =
                 Some("time_limit: solver.time_limit_s reached before any rounded path was solved".into());
@@ -367,6 +405,11 @@ fn plan_whole(
         None => {
             result.error = Some(if paths.is_empty() {
                 "infeasible: rounding found no source-target path among the relaxed flows".into()
+            } else if problem.solver.nonlinear {
+                format!(
+                    "infeasible: nonlinear rounding found no feasible trajectory on any of the {} rounded paths",
+                    paths.len()
+                )
             } else {
                 format!("infeasible: none of the {} rounded paths has a feasible trajectory", paths.len())
             });
@@ -375,7 +418,14 @@ fn plan_whole(
             let r = &restrictions[i];
             let traj = trajectory_of(&tr, r);
             result.status = PlanStatus::Solved;
-            result.error = None;
+            if problem.solver.nonlinear && !refined_ok {
+                result.status = PlanStatus::TimeLimit;
+                result.error = Some(
+                    "time_limit: returning the best feasible iterate of an unfinished nonlinear solve".into(),
+                );
+            } else {
+                result.error = None;
+            }
             result.cost = Some(r.cost);
             result.path = region_path(&tr, &r.vertices);
             result.trajectory = Some(traj);

@@ -1,0 +1,466 @@
+//! Sequential convex programming in the manner of TrajOpt (Schulman et al. 2014): the convex
+//! part of a problem is kept exact, its nonconvex constraints are linearized at the iterate
+//! with an ℓ1 penalty on their violation (slack variables), a trust region limits the step,
+//! steps are accepted when the merit `f + μ·Σ viol` drops by a fair share of what the model
+//! predicted, and the penalty μ grows until the violation is within tolerance.
+
+use crate::conic::{ConicProgram, ConicSettings, Var};
+use std::time::Instant;
+
+/// Whether a linearized row is an equality `g = 0` or an inequality `g ≤ 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowKind {
+    /// `g(x) = 0`.
+    Eq,
+    /// `g(x) ≤ 0`.
+    Le,
+}
+
+/// A nonconvex constraint row at a point: its (scaled) value and sparse gradient.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearizedRow {
+    /// Equality or inequality.
+    pub kind: RowKind,
+    /// `g(x̄)`.
+    pub value: f64,
+    /// `∇g(x̄)` as `(variable, coefficient)` pairs.
+    pub grad: Vec<(usize, f64)>,
+    /// The linearization implies the true constraint (e.g. `g` concave for `g ≤ 0`: its
+    /// tangent lies above it). Such a row, when satisfied at x̄, enters the model as a hard
+    /// constraint without slack: x̄ itself satisfies it, so the model stays feasible.
+    pub conservative: bool,
+}
+
+impl LinearizedRow {
+    /// Violation of the row at its own point: `|g|` for equalities, `max(g, 0)` otherwise.
+    pub fn violation(&self) -> f64 {
+        violation(self.kind, self.value)
+    }
+}
+
+fn violation(kind: RowKind, v: f64) -> f64 {
+    match kind {
+        RowKind::Eq => v.abs(),
+        RowKind::Le => v.max(0.0),
+    }
+}
+
+/// A problem `min f(x)` over a convex set with extra nonconvex constraints, as SCP sees it.
+pub trait NonlinearProgram {
+    /// Number of variables.
+    fn num_vars(&self) -> usize;
+    /// Adds the convex constraints and the convex objective `f` on variables
+    /// `first .. first + num_vars()` of `prog`.
+    fn emit_convex(&self, prog: &mut ConicProgram, first: Var);
+    /// `f(x)`, the convex objective, evaluated directly.
+    fn objective(&self, x: &[f64]) -> f64;
+    /// The nonconvex constraints linearized at `x` (values in the program's own scaled units).
+    fn linearize(&self, x: &[f64], rows: &mut Vec<LinearizedRow>);
+    /// Trust-region radii at `x` for a unit trust size: `(variable, radius)`; variables not
+    /// listed are free (their constraints are linear in them or conservatively linearized).
+    fn trust_radii(&self, x: &[f64]) -> Vec<(usize, f64)>;
+    /// Re-chooses the row scaling at `x` (called at the start and whenever the penalty
+    /// changes, never between a model and its trial point).
+    fn rescale(&mut self, _x: &[f64]) {}
+}
+
+/// SCP settings. The defaults suit trajectory problems whose rows are scaled to relative
+/// units (a violation of 1 = 100 % of the bound).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScpSettings {
+    /// Convex solves at most (default 80).
+    pub max_iterations: usize,
+    /// Largest accepted constraint violation, in row units (default 1e-7).
+    pub violation_tol: f64,
+    /// Stop for the current penalty when the model predicts less than this relative merit
+    /// decrease (default 1e-6).
+    pub improvement_tol: f64,
+    /// Initial trust size (default 0.5; for durations: ±50 % of h).
+    pub trust_init: f64,
+    /// Trust size below which the penalty round ends (default 1e-6).
+    pub trust_min: f64,
+    /// Largest trust size (default 2).
+    pub trust_max: f64,
+    /// Factor on the trust size after a very good step (default 2).
+    pub trust_grow: f64,
+    /// Factor on the trust size after a rejected step (default 0.3).
+    pub trust_shrink: f64,
+    /// Accept a step when actual / predicted merit decrease exceeds this (default 0.1).
+    pub accept_ratio: f64,
+    /// Grow the trust region when the ratio exceeds this (default 0.3: the models of curved
+    /// equality constraints under a large penalty rarely do better, and a stricter rule
+    /// freezes the trust region small; measured on the 2-D benchmarks).
+    pub grow_ratio: f64,
+    /// Initial penalty μ, relative to `max(1, |f(x₀)|)` (default 10).
+    pub penalty_init: f64,
+    /// Factor on μ when a round ends infeasible (default 10).
+    pub penalty_growth: f64,
+    /// Largest μ, relative like `penalty_init` (default 1e8).
+    pub penalty_max: f64,
+    /// Wall-clock budget in seconds (default: none).
+    pub time_limit_s: f64,
+    /// Try a second-order correction before rejecting a step (default true).
+    pub second_order_correction: bool,
+    /// Settings of every convex subproblem.
+    pub conic: ConicSettings,
+}
+
+impl Default for ScpSettings {
+    fn default() -> Self {
+        Self {
+            max_iterations: 80,
+            violation_tol: 1e-7,
+            improvement_tol: 1e-6,
+            trust_init: 0.5,
+            trust_min: 1e-6,
+            trust_max: 2.0,
+            trust_grow: 2.0,
+            trust_shrink: 0.3,
+            accept_ratio: 0.1,
+            grow_ratio: 0.3,
+            penalty_init: 10.0,
+            penalty_growth: 10.0,
+            penalty_max: 1e8,
+            time_limit_s: f64::INFINITY,
+            second_order_correction: true,
+            conic: ConicSettings {
+                tol_gap_abs: 1e-9,
+                tol_gap_rel: 1e-9,
+                tol_feas: 1e-9,
+                ..Default::default()
+            },
+        }
+    }
+}
+
+/// How an SCP run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ScpStatus {
+    /// Converged to a point within `violation_tol`.
+    Converged,
+    /// The penalty reached its maximum with the violation still above tolerance.
+    Infeasible,
+    /// `max_iterations` convex solves were used.
+    IterationLimit,
+    /// `time_limit_s` ran out.
+    TimeLimit,
+    /// A convex subproblem could not be solved at any trust size.
+    SolverFailed,
+}
+
+/// Result of [`solve_scp`].
+#[derive(Debug, Clone)]
+pub struct ScpResult {
+    /// How the run ended.
+    pub status: ScpStatus,
+    /// The final iterate, or the best feasible one when the run was cut short.
+    pub x: Vec<f64>,
+    /// `f(x)`.
+    pub objective: f64,
+    /// Largest row violation at `x`.
+    pub violation: f64,
+    /// Convex solves made.
+    pub iterations: usize,
+    /// Final penalty μ.
+    pub penalty: f64,
+    /// Interior-point iterations over all subproblems.
+    pub conic_iterations: u32,
+}
+
+impl ScpResult {
+    /// True when `x` satisfies every constraint within tolerance.
+    pub fn is_feasible(&self, tol: f64) -> bool {
+        self.violation <= tol && self.x.iter().all(|v| v.is_finite())
+    }
+}
+
+#[derive(Clone)]
+struct Eval {
+    objective: f64,
+    rows: Vec<LinearizedRow>,
+    total_violation: f64,
+    max_violation: f64,
+}
+
+fn evaluate(p: &impl NonlinearProgram, x: &[f64]) -> Eval {
+    let mut rows = Vec::new();
+    p.linearize(x, &mut rows);
+    let total_violation = rows.iter().map(|r| r.violation()).sum();
+    let max_violation = rows.iter().map(|r| r.violation()).fold(0.0, f64::max);
+    Eval { objective: p.objective(x), rows, total_violation, max_violation }
+}
+
+/// The model rows at `x̄` shifted so that each passes through its true value at the trial
+/// point `xt`: `g(xt) + ∇g(x̄)·(x − xt)`.
+fn shift_rows(at: &Eval, trial: &Eval, x: &[f64], xt: &[f64]) -> Eval {
+    let rows = at
+        .rows
+        .iter()
+        .zip(&trial.rows)
+        .map(|(r, t)| {
+            let lin = r.value + r.grad.iter().map(|&(j, c)| c * (xt[j] - x[j])).sum::<f64>();
+            LinearizedRow { value: r.value + (t.value - lin), ..r.clone() }
+        })
+        .collect();
+    Eval { rows, ..*at }
+}
+
+/// Solves the convex model at `x̄`; returns the new point and the model's merit there.
+fn solve_model(
+    p: &impl NonlinearProgram,
+    x: &[f64],
+    ev: &Eval,
+    trust: f64,
+    mu: f64,
+    settings: &ConicSettings,
+) -> Option<(Vec<f64>, f64, u32)> {
+    let n = p.num_vars();
+    let mut prog = ConicProgram::new();
+    let first = prog.add_vars(n);
+    p.emit_convex(&mut prog, first);
+    let mut terms = Vec::new();
+    for r in &ev.rows {
+        // lin(x) = g + ∇g·(x − x̄); rows t − lin ≥ 0 (and t + lin ≥ 0 for equalities).
+        let k = r.value - r.grad.iter().map(|&(j, c)| c * x[j]).sum::<f64>();
+        terms.clear();
+        if r.conservative && r.kind == RowKind::Le && r.value <= 0.0 {
+            terms.extend(r.grad.iter().map(|&(j, c)| (first + j, -c)));
+            prog.add_ge0(&terms, -k);
+            continue;
+        }
+        let t = prog.add_vars(1);
+        terms.push((t, 1.0));
+        terms.extend(r.grad.iter().map(|&(j, c)| (first + j, -c)));
+        prog.add_ge0(&terms, -k);
+        if r.kind == RowKind::Eq {
+            terms.clear();
+            terms.push((t, 1.0));
+            terms.extend(r.grad.iter().map(|&(j, c)| (first + j, c)));
+            prog.add_ge0(&terms, k);
+        } else {
+            prog.add_ge0(&[(t, 1.0)], 0.0);
+        }
+        prog.add_linear_cost(t, mu);
+    }
+    for (j, r) in p.trust_radii(x) {
+        prog.add_bounds(first + j, x[j] - trust * r, x[j] + trust * r);
+    }
+    let sol = prog.solve(settings);
+    tracing::trace!(
+        vars = prog.num_vars(),
+        rows = prog.num_rows(),
+        socs = prog.num_socs(),
+        iterations = sol.iterations,
+        solve_s = sol.solve_time_s,
+        assembly_s = sol.assembly_time_s,
+        "scp subproblem"
+    );
+    if !sol.is_solved() {
+        return None;
+    }
+    let xn = sol.x[first..first + n].to_vec();
+    let model_violation: f64 = ev
+        .rows
+        .iter()
+        .map(|r| {
+            let lin = r.value + r.grad.iter().map(|&(j, c)| c * (xn[j] - x[j])).sum::<f64>();
+            violation(r.kind, lin)
+        })
+        .sum();
+    let model = p.objective(&xn) + mu * model_violation;
+    Some((xn, model, sol.iterations))
+}
+
+/// Runs SCP from `x0`.
+pub fn solve_scp(p: &mut impl NonlinearProgram, x0: &[f64], s: &ScpSettings) -> ScpResult {
+    let start = Instant::now();
+    let mut x = x0.to_vec();
+    p.rescale(&x);
+    let mut ev = evaluate(p, &x);
+    let scale = ev.objective.abs().max(1.0);
+    let mut mu = s.penalty_init * scale;
+    let mu_max = s.penalty_max * scale;
+    let mut trust = s.trust_init;
+    let mut best: Option<(Vec<f64>, f64, f64)> = None;
+    let mut conic_iterations = 0;
+    let mut iterations = 0;
+    let note_feasible = |x: &[f64], ev: &Eval, best: &mut Option<(Vec<f64>, f64, f64)>| {
+        if ev.max_violation <= s.violation_tol && best.as_ref().is_none_or(|b| ev.objective < b.1) {
+            *best = Some((x.to_vec(), ev.objective, ev.max_violation));
+        }
+    };
+    note_feasible(&x, &ev, &mut best);
+    let status = loop {
+        if iterations >= s.max_iterations {
+            break ScpStatus::IterationLimit;
+        }
+        if start.elapsed().as_secs_f64() > s.time_limit_s {
+            break ScpStatus::TimeLimit;
+        }
+        let merit = ev.objective + mu * ev.total_violation;
+        iterations += 1;
+        let mut conic = s.conic.clone();
+        conic.time_limit_s =
+            conic.time_limit_s.min((s.time_limit_s - start.elapsed().as_secs_f64()).max(1e-3));
+        let Some((xn, model, its)) = solve_model(p, &x, &ev, trust, mu, &conic) else {
+            trust *= s.trust_shrink;
+            if trust < s.trust_min {
+                break ScpStatus::SolverFailed;
+            }
+            continue;
+        };
+        conic_iterations += its;
+        let predicted = merit - model;
+        let round_done = if predicted <= s.improvement_tol * merit.abs().max(1.0) {
+            true
+        } else {
+            let mut evn = evaluate(p, &xn);
+            let mut xn = xn;
+            let mut actual = merit - (evn.objective + mu * evn.total_violation);
+            if actual / predicted <= s.accept_ratio && s.second_order_correction {
+                // Second-order correction: the same model with each row shifted to its true
+                // value at the trial point pulls the step back onto curved constraints.
+                let shifted = shift_rows(&ev, &evn, &x, &xn);
+                iterations += 1;
+                if let Some((xc, _, its_c)) = solve_model(p, &x, &shifted, trust, mu, &conic) {
+                    conic_iterations += its_c;
+                    let evc = evaluate(p, &xc);
+                    let actual_c = merit - (evc.objective + mu * evc.total_violation);
+                    if actual_c > actual {
+                        (xn, evn, actual) = (xc, evc, actual_c);
+                    }
+                }
+            }
+            let ratio = actual / predicted;
+            tracing::debug!(
+                iteration = iterations,
+                merit,
+                predicted,
+                actual,
+                trust,
+                mu,
+                objective = evn.objective,
+                violation = evn.max_violation,
+                conic_iterations = its,
+                "scp step"
+            );
+            if ratio > s.accept_ratio {
+                x = xn;
+                ev = evn;
+                note_feasible(&x, &ev, &mut best);
+                if ratio > s.grow_ratio {
+                    trust = (trust * s.trust_grow).min(s.trust_max);
+                }
+                false
+            } else {
+                trust *= s.trust_shrink;
+                trust < s.trust_min
+            }
+        };
+        if !round_done {
+            continue;
+        }
+        // The model sees no more progress at this penalty: stop if feasible (under scales
+        // re-chosen at x), else raise the penalty.
+        p.rescale(&x);
+        ev = evaluate(p, &x);
+        note_feasible(&x, &ev, &mut best);
+        tracing::debug!(iteration = iterations, violation = ev.max_violation, mu, "scp round ends");
+        if ev.max_violation <= s.violation_tol {
+            break ScpStatus::Converged;
+        }
+        if mu >= mu_max {
+            break ScpStatus::Infeasible;
+        }
+        mu = (mu * s.penalty_growth).min(mu_max);
+        trust = trust.max(s.trust_init * 0.1);
+    };
+    let (x, objective, violation) = match (status, best) {
+        (ScpStatus::Converged, _) | (_, None) => (x, ev.objective, ev.max_violation),
+        (_, Some(b)) => b,
+    };
+    ScpResult { status, x, objective, violation, iterations, penalty: mu, conic_iterations }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// min (x−2)² + (y−2)² s.t. x² + y² = 1 (nonconvex equality); optimum (1/√2, 1/√2).
+    struct Circle;
+
+    impl NonlinearProgram for Circle {
+        fn num_vars(&self) -> usize {
+            2
+        }
+        fn emit_convex(&self, prog: &mut ConicProgram, first: Var) {
+            for j in 0..2 {
+                prog.add_quadratic_cost(first + j, first + j, 2.0);
+                prog.add_linear_cost(first + j, -4.0);
+                prog.add_bounds(first + j, -5.0, 5.0);
+            }
+            prog.add_objective_offset(8.0);
+        }
+        fn objective(&self, x: &[f64]) -> f64 {
+            (x[0] - 2.0).powi(2) + (x[1] - 2.0).powi(2)
+        }
+        fn linearize(&self, x: &[f64], rows: &mut Vec<LinearizedRow>) {
+            rows.push(LinearizedRow {
+                kind: RowKind::Eq,
+                value: x[0] * x[0] + x[1] * x[1] - 1.0,
+                grad: vec![(0, 2.0 * x[0]), (1, 2.0 * x[1])],
+                conservative: false,
+            });
+        }
+        fn trust_radii(&self, _x: &[f64]) -> Vec<(usize, f64)> {
+            vec![(0, 1.0), (1, 1.0)]
+        }
+    }
+
+    #[test]
+    fn converges_to_the_known_optimum_of_a_nonconvex_problem() {
+        let r = solve_scp(&mut Circle, &[-1.0, 0.3], &ScpSettings::default());
+        assert_eq!(r.status, ScpStatus::Converged, "{r:?}");
+        let opt = std::f64::consts::FRAC_1_SQRT_2;
+        // Along the circle the objective is flat to second order: the point is found to
+        // ~1e-4, its value to ~1e-8.
+        assert!((r.x[0] - opt).abs() < 1e-3 && (r.x[1] - opt).abs() < 1e-3, "{:?}", r.x);
+        let f_opt = 2.0 * (2.0 - opt).powi(2);
+        assert!((r.objective - f_opt).abs() < 1e-6, "{} vs {f_opt}", r.objective);
+        assert!(r.violation <= 1e-7);
+    }
+
+    /// min −x s.t. x³ ≤ 8 with x ≥ 0 from far outside: the penalty must grow to reach x = 2.
+    struct Cubic;
+
+    impl NonlinearProgram for Cubic {
+        fn num_vars(&self) -> usize {
+            1
+        }
+        fn emit_convex(&self, prog: &mut ConicProgram, first: Var) {
+            prog.add_linear_cost(first, -1.0);
+            prog.add_bounds(first, 0.0, 100.0);
+        }
+        fn objective(&self, x: &[f64]) -> f64 {
+            -x[0]
+        }
+        fn linearize(&self, x: &[f64], rows: &mut Vec<LinearizedRow>) {
+            rows.push(LinearizedRow {
+                kind: RowKind::Le,
+                value: (x[0].powi(3) - 8.0) / 8.0,
+                grad: vec![(0, 3.0 * x[0] * x[0] / 8.0)],
+                conservative: false,
+            });
+        }
+        fn trust_radii(&self, x: &[f64]) -> Vec<(usize, f64)> {
+            vec![(0, x[0].abs().max(0.1))]
+        }
+    }
+
+    #[test]
+    fn an_infeasible_start_is_pulled_onto_the_constraint() {
+        let r = solve_scp(&mut Cubic, &[9.0], &ScpSettings::default());
+        assert_eq!(r.status, ScpStatus::Converged, "{r:?}");
+        assert!((r.x[0] - 2.0).abs() < 1e-6, "{:?}", r.x);
+    }
+}

@@ -1,0 +1,415 @@
+//! Nonlinear refinement of one rounded path (NGCS, thesis 3.1-3.2): the path's trajectory
+//! program with the exact constraints, solved by SCP from the convex restriction.
+//!
+//! The convex part is exact and shared with the restriction: control points in regions,
+//! duration bounds, exact velocity bounds, C0, subspaces, zero derivatives, joint velocity
+//! bounds and every cost. The surrogates (eq. 3.10, 3.14) are replaced by the true
+//! derivative bounds and continuity ([`terms`](crate::nonlinear::terms)), and obstacles the
+//! regions don't know add minimum-distance rows at sample points.
+
+use super::constraints as cons;
+use super::costs::segment_costs;
+use super::problem::Problem;
+use super::transcribe::{Transcription, VertexKind};
+use crate::conic::{ConicProgram, ConicSettings, Var};
+use crate::gcs::{Constraint, Cost, Emitter, VertexId};
+use crate::geometry::{estimate_extent, ConvexSet};
+use crate::nonlinear::{
+    solve_scp, ContinuityTerm, DerivativeBoundTerm, DistanceModel, DistanceSample, DistanceTerm,
+    LinearizedRow, NonlinearProgram, PointObstacles, RowKind, ScpSettings,
+};
+
+/// Distance samples per segment when the problem gives no `sample_step`.
+pub const DEFAULT_DISTANCE_SAMPLES: usize = 16;
+
+/// The trajectory program on a fixed vertex path.
+pub struct PathProgram<'m> {
+    n_vars: usize,
+    /// First variable of each path vertex.
+    pub offsets: Vec<usize>,
+    constraints: Vec<Constraint>,
+    costs: Vec<Cost>,
+    durations: Vec<usize>,
+    /// Per coordinate: the span of the warm start's control points (trust-region scale).
+    span: Vec<f64>,
+    /// Control-point variables: (index, coordinate).
+    points: Vec<(usize, usize)>,
+    bounds: Vec<DerivativeBoundTerm>,
+    continuity: Vec<ContinuityTerm>,
+    distance: Vec<DistanceTerm>,
+    model: Option<&'m dyn DistanceModel>,
+    min_distance: f64,
+}
+
+/// Number of distance samples on a segment in `region` (thesis Algorithm 1: the region's
+/// extent over the sample step), at least 2 intervals.
+fn sample_count(region: &ConvexSet, step: Option<f64>) -> usize {
+    let Some(step) = step.filter(|s| *s > 0.0) else {
+        return DEFAULT_DISTANCE_SAMPLES;
+    };
+    let extent = match region {
+        ConvexSet::Point(_) => 0.0,
+        ConvexSet::Box(b) => (&b.ub - &b.lb).norm(),
+        ConvexSet::HPolytope(h) => estimate_extent(h, 16, 0).unwrap_or(0.0),
+    };
+    ((extent / step).ceil() as usize).clamp(2, 1000)
+}
+
+impl<'m> PathProgram<'m> {
+    /// The program of `problem` on the vertex path `vertices` of `tr`; `model` supplies
+    /// distances for minimum-distance rows (none: no such rows).
+    pub fn new(
+        problem: &Problem,
+        tr: &Transcription,
+        vertices: &[VertexId],
+        model: Option<&'m dyn DistanceModel>,
+    ) -> Self {
+        let mut offsets = Vec::with_capacity(vertices.len());
+        let mut n_vars = 0;
+        for &v in vertices {
+            offsets.push(n_vars);
+            n_vars += tr.layouts[v].dim();
+        }
+        let mut p = PathProgram {
+            n_vars,
+            offsets: offsets.clone(),
+            constraints: Vec::new(),
+            costs: Vec::new(),
+            durations: Vec::new(),
+            span: vec![0.0; problem.dimension],
+            points: Vec::new(),
+            bounds: Vec::new(),
+            continuity: Vec::new(),
+            distance: Vec::new(),
+            model,
+            min_distance: problem.min_distance,
+        };
+        let place = |k: usize| tr.layouts[vertices[k]].shifted(offsets[k]);
+        let region_of = |k: usize| match tr.kinds[vertices[k]] {
+            VertexKind::Region { subgraph, region } => Some((subgraph, region)),
+            VertexKind::Dummy => None,
+        };
+        for k in 0..vertices.len() {
+            let Some((gi, ri)) = region_of(k) else { continue };
+            let (g, l) = (&problem.subgraphs[gi], place(k));
+            p.constraints.extend(cons::control_points_in_region(&l, &g.regions[ri]));
+            if !l.has_h() {
+                continue;
+            }
+            p.durations.push(l.h());
+            for c in 0..=l.order {
+                p.points.extend((0..l.n).map(|j| (l.r(c, j), j)));
+            }
+            p.constraints.push(cons::duration_bounds(&l, g.h_min, g.h_max));
+            if let Some(v) = &g.velocity_bounds {
+                p.constraints.push(cons::velocity_bounds(&l, v));
+            }
+            p.costs.extend(segment_costs(&l, &g.costs));
+            for d in &g.derivative_bounds {
+                p.bounds.push(DerivativeBoundTerm::new(l, d.order, d.bounds.clone()));
+            }
+            if model.is_some() {
+                let m = sample_count(&g.regions[ri], problem.sample_step);
+                p.distance.extend((0..=m).map(|i| DistanceTerm::new(l, i as f64 / m as f64)));
+            }
+        }
+        for k in 1..vertices.len() {
+            let (Some((gu, _)), Some((gv, _))) = (region_of(k - 1), region_of(k)) else { continue };
+            let (u, v) = (place(k - 1), place(k));
+            p.constraints.push(cons::position_continuity(&u, &v));
+            let (order, zero) = if gu == gv {
+                (problem.subgraphs[gu].continuity_order, 0)
+            } else {
+                let Some(c) = problem.connections.iter().find(|c| c.from == gu && c.to == gv) else {
+                    continue;
+                };
+                if let Some(s) = &c.subspace {
+                    p.constraints.extend(cons::point_in_set(s, |j| u.endpoint(true, j)));
+                }
+                for (l, at_end) in [(&u, true), (&v, false)] {
+                    if l.has_h() {
+                        p.constraints.extend(cons::zero_derivatives(l, at_end, c.zero_derivatives));
+                        if let Some(b) = &c.velocity_bounds {
+                            p.constraints.push(cons::endpoint_velocity_bounds(l, at_end, b));
+                        }
+                    }
+                }
+                (c.continuity_order, c.zero_derivatives)
+            };
+            // Orders up to `zero` already hold: both sides are zero there.
+            let top = order.min(u.order).min(v.order);
+            p.continuity.extend((zero + 1..=top).map(|n| ContinuityTerm::new(u, v, n)));
+        }
+        p
+    }
+
+    /// Sets the trust-region scale of control points from the spread of `x`'s.
+    pub fn set_span(&mut self, x: &[f64]) {
+        let n = self.span.len();
+        let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+        for &(i, j) in &self.points {
+            lo[j] = lo[j].min(x[i]);
+            hi[j] = hi[j].max(x[i]);
+        }
+        let top = (0..n).map(|j| hi[j] - lo[j]).filter(|d| d.is_finite()).fold(0.0, f64::max);
+        self.span = (0..n).map(|j| (hi[j] - lo[j]).max(1e-3 * top).max(1e-9)).collect();
+    }
+
+    /// Number of nonconvex terms: (bounds, continuity, distance samples).
+    pub fn term_counts(&self) -> (usize, usize, usize) {
+        (self.bounds.len(), self.continuity.len(), self.distance.len())
+    }
+
+    /// Stretches every duration of `x` by one factor α ≥ 1, the smallest that satisfies
+    /// every derivative bound (q⁽ᴺ⁾ scales by α⁻ᴺ; zero derivatives, positions and the
+    /// relative size of continuity gaps are unchanged), capped by the duration bounds.
+    pub fn stretch_to_bounds(&self, x: &mut [f64], h_max: f64) {
+        let mut alpha: f64 = 1.0;
+        for t in &self.bounds {
+            let (l, n) = (&t.seg, t.order);
+            if n > l.order {
+                continue;
+            }
+            let h = x[l.h()];
+            for i in 0..=l.order - n {
+                for j in 0..l.n {
+                    let e = l.derivative_cp(n, i, j, 1.0).eval(x) / h.powi(n as i32);
+                    let (lb, ub) = (t.bounds.lb[j], t.bounds.ub[j]);
+                    let ratio = if e > 0.0 && ub > 0.0 {
+                        e / ub
+                    } else if e < 0.0 && lb < 0.0 {
+                        e / lb
+                    } else {
+                        1.0
+                    };
+                    alpha = alpha.max(ratio.powf(1.0 / n as f64));
+                }
+            }
+        }
+        let h_top = self.durations.iter().map(|&i| x[i]).fold(0.0, f64::max);
+        if h_top > 0.0 {
+            alpha = alpha.min((h_max / h_top).max(1.0));
+        }
+        if alpha.is_finite() && alpha > 1.0 {
+            for &i in &self.durations {
+                x[i] *= alpha;
+            }
+        }
+    }
+}
+
+impl NonlinearProgram for PathProgram<'_> {
+    fn num_vars(&self) -> usize {
+        self.n_vars
+    }
+
+    fn emit_convex(&self, prog: &mut ConicProgram, first: Var) {
+        let map = |i: usize| first + i;
+        let mut em = Emitter::new(prog);
+        for c in &self.constraints {
+            em.constraint(c, &map, None);
+        }
+        for c in &self.costs {
+            em.cost(c, &map, None);
+        }
+    }
+
+    fn objective(&self, x: &[f64]) -> f64 {
+        self.costs.iter().map(|c| c.eval(x)).sum()
+    }
+
+    fn linearize(&self, x: &[f64], rows: &mut Vec<LinearizedRow>) {
+        for t in &self.bounds {
+            t.linearize(x, rows);
+        }
+        for t in &self.continuity {
+            t.linearize(x, rows);
+        }
+        if let Some(model) = self.model {
+            let mut buf: Vec<DistanceSample> = Vec::new();
+            for t in &self.distance {
+                t.linearize(x, model, self.min_distance, &mut buf, rows);
+            }
+        }
+    }
+
+    fn trust_radii(&self, x: &[f64]) -> Vec<(usize, f64)> {
+        let h = self.durations.iter().map(|&i| (i, x[i].abs().max(1e-9)));
+        h.chain(self.points.iter().map(|&(i, j)| (i, self.span[j]))).collect()
+    }
+
+    fn rescale(&mut self, x: &[f64]) {
+        self.bounds.iter_mut().for_each(|t| t.rescale(x));
+        self.continuity.iter_mut().for_each(|t| t.rescale(x));
+    }
+}
+
+/// Settings of the nonlinear refinement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RefineSettings {
+    /// The SCP solver (default: [`ScpSettings`] with violation and improvement tolerances
+    /// 1e-4: the polish step makes the result exact, and tighter SCP tolerances cost 2-3×
+    /// the iterations for cost changes below 1e-6 relative on the 2-D benchmarks).
+    pub scp: ScpSettings,
+    /// Largest accepted violation of a nonconvex row, in its scaled units (default 1e-6).
+    pub violation_tol: f64,
+    /// Wall-clock budget, seconds (default: none).
+    pub time_limit_s: f64,
+}
+
+impl Default for RefineSettings {
+    fn default() -> Self {
+        let scp = ScpSettings { violation_tol: 1e-4, improvement_tol: 1e-4, ..ScpSettings::default() };
+        Self { scp, violation_tol: 1e-6, time_limit_s: f64::INFINITY }
+    }
+}
+
+/// Outcome of refining one candidate.
+#[derive(Debug, Clone)]
+pub struct Refined {
+    /// True when every constraint holds within `violation_tol` at `values`.
+    pub feasible: bool,
+    /// True when the method finished (not cut short by the time limit).
+    pub finished: bool,
+    /// Cost of the result.
+    pub objective: f64,
+    /// Largest scaled violation of a nonconvex row.
+    pub violation: f64,
+    /// Vertex values, per path vertex.
+    pub values: Vec<Vec<f64>>,
+    /// Convex solves made.
+    pub solves: usize,
+    /// One line on what happened.
+    pub status: String,
+    /// Wall time, seconds.
+    pub time_s: f64,
+}
+
+/// Makes `x` feasible to solver precision: durations stretched by `1 + ε`, then the control
+/// points re-solved at those durations with every constraint exact (at fixed h each row is
+/// linear in r: distance rows are linearized at `x`, conservatively for convex models).
+/// Tries ε = 0, 1e-7, 1e-6, …, 1e-3 and returns the first feasible result.
+fn polish(prog: &mut PathProgram, x: &[f64], conic: &ConicSettings) -> Option<Vec<f64>> {
+    for eps in [0.0, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3] {
+        let mut xbar = x.to_vec();
+        for &i in &prog.durations {
+            xbar[i] *= 1.0 + eps;
+        }
+        prog.rescale(&xbar);
+        let mut rows = Vec::new();
+        prog.linearize(&xbar, &mut rows);
+        let mut cp = ConicProgram::new();
+        let first = cp.add_vars(prog.n_vars);
+        prog.emit_convex(&mut cp, first);
+        let mut terms = Vec::new();
+        for r in &rows {
+            let k = r.value - r.grad.iter().map(|&(j, c)| c * xbar[j]).sum::<f64>();
+            terms.clear();
+            match r.kind {
+                RowKind::Eq => {
+                    terms.extend(r.grad.iter().map(|&(j, c)| (first + j, c)));
+                    cp.add_eq(&terms, k);
+                }
+                RowKind::Le => {
+                    terms.extend(r.grad.iter().map(|&(j, c)| (first + j, -c)));
+                    cp.add_ge0(&terms, -k);
+                }
+            }
+        }
+        for &i in &prog.durations {
+            cp.add_eq(&[(first + i, 1.0)], -xbar[i]);
+        }
+        let sol = cp.solve(conic);
+        if sol.is_solved() {
+            return Some(sol.x[first..first + prog.n_vars].to_vec());
+        }
+    }
+    None
+}
+
+fn max_violation(prog: &mut PathProgram, x: &[f64]) -> f64 {
+    prog.rescale(x);
+    let mut rows = Vec::new();
+    prog.linearize(x, &mut rows);
+    rows.iter().map(|r| r.violation()).fold(0.0, f64::max)
+}
+
+/// Refines the path `vertices` from the vertex values `warm` (e.g. its convex restriction).
+pub fn refine_path(
+    problem: &Problem,
+    tr: &Transcription,
+    vertices: &[VertexId],
+    warm: &[Vec<f64>],
+    model: Option<&dyn DistanceModel>,
+    settings: &RefineSettings,
+) -> Refined {
+    let start = std::time::Instant::now();
+    let mut prog = PathProgram::new(problem, tr, vertices, model);
+    let mut x0: Vec<f64> = warm.iter().flatten().copied().collect();
+    let h_max =
+        problem.subgraphs.iter().filter(|g| g.order > 0).map(|g| g.h_max).fold(f64::INFINITY, f64::min);
+    prog.stretch_to_bounds(&mut x0, h_max);
+    prog.set_span(&x0);
+    let split = |x: &[f64], prog: &PathProgram| -> Vec<Vec<f64>> {
+        vertices
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| x[prog.offsets[k]..prog.offsets[k] + tr.layouts[v].dim()].to_vec())
+            .collect()
+    };
+    let mut scp = settings.scp.clone();
+    scp.time_limit_s = scp.time_limit_s.min(settings.time_limit_s);
+    let r = solve_scp(&mut prog, &x0, &scp);
+    let finished = r.status != crate::nonlinear::ScpStatus::TimeLimit;
+    let mut what = format!("SCP {:?}", r.status);
+    let mut x = r.x;
+    let mut solves = r.iterations;
+    if x.iter().all(|v| v.is_finite()) && max_violation(&mut prog, &x) > 0.0 {
+        solves += 1;
+        match polish(&mut prog, &x, &scp.conic) {
+            Some(p) if max_violation(&mut prog, &p) <= max_violation(&mut prog, &x) => {
+                x = p;
+                what.push_str(", polished");
+            }
+            _ => what.push_str(", polish failed"),
+        }
+    }
+    let violation = max_violation(&mut prog, &x);
+    let feasible = violation <= settings.violation_tol && x.iter().all(|v| v.is_finite());
+    let objective = prog.objective(&x);
+    let status = match (feasible, finished) {
+        (true, true) => format!("solved (nonlinear: {what}, {solves} convex solves)"),
+        (true, false) => {
+            format!("time_limit (nonlinear: best feasible so far; {what}, {solves} convex solves)")
+        }
+        (false, _) => {
+            format!("infeasible (nonlinear: violation {violation:.2e}; {what}, {solves} convex solves)")
+        }
+    };
+    Refined {
+        feasible,
+        finished,
+        objective,
+        violation,
+        values: split(&x, &prog),
+        solves,
+        status,
+        time_s: start.elapsed().as_secs_f64(),
+    }
+}
+
+/// Refines the solved paths `paths` (vertices and warm-start values) in parallel.
+pub fn refine_all(
+    problem: &Problem,
+    tr: &Transcription,
+    paths: &[(&[VertexId], &[Vec<f64>])],
+    settings: &RefineSettings,
+) -> Vec<Refined> {
+    use rayon::prelude::*;
+    let obstacles = (!problem.obstacles.is_empty()).then(|| PointObstacles::new(&problem.obstacles));
+    let model = obstacles.as_ref().map(|m| m as &dyn DistanceModel);
+    paths
+        .par_iter()
+        .map(|(vertices, warm)| refine_path(problem, tr, vertices, warm, model, settings))
+        .collect()
+}
