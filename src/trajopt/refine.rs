@@ -235,6 +235,11 @@ impl NonlinearProgram for PathProgram<'_> {
 
     fn trust_radii(&self, x: &[f64]) -> Vec<(usize, f64)> {
         let h = self.durations.iter().map(|&i| (i, x[i].abs().max(1e-9)));
+        if self.distance.is_empty() {
+            // Every other row is linear in r at fixed h, or bilinear (continuity), where the
+            // duration step alone bounds the model error.
+            return h.collect();
+        }
         h.chain(self.points.iter().map(|&(i, j)| (i, self.span[j]))).collect()
     }
 
@@ -244,13 +249,18 @@ impl NonlinearProgram for PathProgram<'_> {
     }
 }
 
-/// Settings of the nonlinear refinement.
+/// Settings of the nonlinear refinement: every candidate is refined with `scp` (loose
+/// tolerances, to rank the candidates), then the best one again from its result with
+/// `tighten` (tight tolerances, for the final digits).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RefineSettings {
     /// The SCP solver (default: [`ScpSettings`] with violation and improvement tolerances
     /// 1e-4: the polish step makes the result exact, and tighter SCP tolerances cost 2-3×
     /// the iterations for cost changes below 1e-6 relative on the 2-D benchmarks).
     pub scp: ScpSettings,
+    /// SCP on the best candidate (default: violation and improvement tolerances 1e-6, 120
+    /// iterations; None: skip).
+    pub tighten: Option<ScpSettings>,
     /// Largest accepted violation of a nonconvex row, in its scaled units (default 1e-6).
     pub violation_tol: f64,
     /// Wall-clock budget, seconds (default: none).
@@ -259,8 +269,12 @@ pub struct RefineSettings {
 
 impl Default for RefineSettings {
     fn default() -> Self {
-        let scp = ScpSettings { violation_tol: 1e-4, improvement_tol: 1e-4, ..ScpSettings::default() };
-        Self { scp, violation_tol: 1e-6, time_limit_s: f64::INFINITY }
+        let mut scp = ScpSettings { violation_tol: 1e-4, improvement_tol: 1e-4, ..ScpSettings::default() };
+        let t = 1e-8;
+        (scp.conic.tol_gap_abs, scp.conic.tol_gap_rel, scp.conic.tol_feas) = (t, t, t);
+        let tighten =
+            ScpSettings { violation_tol: 1e-6, improvement_tol: 1e-6, max_iterations: 120, ..scp.clone() };
+        Self { scp, tighten: Some(tighten), violation_tol: 1e-6, time_limit_s: f64::INFINITY }
     }
 }
 
@@ -342,6 +356,7 @@ pub fn refine_path(
     warm: &[Vec<f64>],
     model: Option<&dyn DistanceModel>,
     settings: &RefineSettings,
+    scp: &ScpSettings,
 ) -> Refined {
     let start = std::time::Instant::now();
     let mut prog = PathProgram::new(problem, tr, vertices, model);
@@ -357,7 +372,7 @@ pub fn refine_path(
             .map(|(k, &v)| x[prog.offsets[k]..prog.offsets[k] + tr.layouts[v].dim()].to_vec())
             .collect()
     };
-    let mut scp = settings.scp.clone();
+    let mut scp = scp.clone();
     scp.time_limit_s = scp.time_limit_s.min(settings.time_limit_s);
     let r = solve_scp(&mut prog, &x0, &scp);
     let finished = r.status != crate::nonlinear::ScpStatus::TimeLimit;
@@ -398,7 +413,8 @@ pub fn refine_path(
     }
 }
 
-/// Refines the solved paths `paths` (vertices and warm-start values) in parallel.
+/// Refines the solved paths `paths` (vertices and warm-start values) in parallel, then the
+/// best feasible one again with `settings.tighten`.
 pub fn refine_all(
     problem: &Problem,
     tr: &Transcription,
@@ -406,10 +422,28 @@ pub fn refine_all(
     settings: &RefineSettings,
 ) -> Vec<Refined> {
     use rayon::prelude::*;
+    let start = std::time::Instant::now();
     let obstacles = (!problem.obstacles.is_empty()).then(|| PointObstacles::new(&problem.obstacles));
     let model = obstacles.as_ref().map(|m| m as &dyn DistanceModel);
-    paths
+    let mut out: Vec<Refined> = paths
         .par_iter()
-        .map(|(vertices, warm)| refine_path(problem, tr, vertices, warm, model, settings))
-        .collect()
+        .map(|(vertices, warm)| refine_path(problem, tr, vertices, warm, model, settings, &settings.scp))
+        .collect();
+    let best = (0..out.len())
+        .filter(|&i| out[i].feasible)
+        .min_by(|&a, &b| out[a].objective.total_cmp(&out[b].objective));
+    if let (Some(i), Some(tight)) = (best, &settings.tighten) {
+        let mut s = settings.clone();
+        s.time_limit_s -= start.elapsed().as_secs_f64();
+        if s.time_limit_s > 0.0 {
+            let r = refine_path(problem, tr, paths[i].0, &out[i].values, model, &s, tight);
+            if r.feasible && r.objective <= out[i].objective {
+                let prev = &out[i];
+                let status = format!("{}; tightened: {}", prev.status, r.status);
+                out[i] =
+                    Refined { status, solves: prev.solves + r.solves, time_s: prev.time_s + r.time_s, ..r };
+            }
+        }
+    }
+    out
 }
