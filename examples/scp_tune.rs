@@ -13,6 +13,7 @@ fn main() {
         let val = || args.get(i + 1).and_then(|v| v.parse::<f64>().ok()).expect("a number");
         match args[i].as_str() {
             "--viol" => settings.nonlinear.scp.violation_tol = val(),
+            "--ratio" => settings.nonlinear.candidate_cost_ratio = val(),
             "--penalty" => settings.nonlinear.scp.penalty_init = val(),
             "--trust" => settings.nonlinear.scp.trust_init = val(),
             "--grow" => settings.nonlinear.scp.grow_ratio = val(),

@@ -265,6 +265,11 @@ pub struct RefineSettings {
     pub violation_tol: f64,
     /// Wall-clock budget, seconds (default: none).
     pub time_limit_s: f64,
+    /// Only candidates whose convex-restriction cost is at most this times the best one's
+    /// are refined (default 1.25; `f64::INFINITY` refines all, as Drake does). On the
+    /// benchmarks the convex costs of the rounded paths spread by 10-180 % and the best
+    /// refined path came from a convex cost at most 17 % above the best (uav_ngcs).
+    pub candidate_cost_ratio: f64,
 }
 
 impl Default for RefineSettings {
@@ -274,7 +279,13 @@ impl Default for RefineSettings {
         (scp.conic.tol_gap_abs, scp.conic.tol_gap_rel, scp.conic.tol_feas) = (t, t, t);
         let tighten =
             ScpSettings { violation_tol: 1e-6, improvement_tol: 1e-6, max_iterations: 120, ..scp.clone() };
-        Self { scp, tighten: Some(tighten), violation_tol: 1e-6, time_limit_s: f64::INFINITY }
+        Self {
+            scp,
+            tighten: Some(tighten),
+            violation_tol: 1e-6,
+            time_limit_s: f64::INFINITY,
+            candidate_cost_ratio: 1.25,
+        }
     }
 }
 

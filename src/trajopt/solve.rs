@@ -368,8 +368,26 @@ fn plan_whole(
         let t3 = Instant::now();
         let mut scp = settings.nonlinear.clone();
         scp.time_limit_s = scp.time_limit_s.min(remaining(end));
-        let solved: Vec<usize> =
-            (0..restrictions.len()).filter(|&i| restrictions[i].solution.is_solved()).collect();
+        // Candidates whose convex cost is far above the best are not refined (their status
+        // says so); the ratio is `RefineSettings::candidate_cost_ratio`.
+        let best_convex = restrictions
+            .iter()
+            .filter(|r| r.solution.is_solved())
+            .map(|r| r.cost)
+            .fold(f64::INFINITY, f64::min);
+        let cutoff = best_convex + (scp.candidate_cost_ratio - 1.0) * best_convex.abs();
+        let solved: Vec<usize> = (0..restrictions.len())
+            .filter(|&i| restrictions[i].solution.is_solved() && restrictions[i].cost <= cutoff)
+            .collect();
+        for (i, c) in candidates.iter_mut().enumerate() {
+            if restrictions[i].solution.is_solved() && !solved.contains(&i) {
+                c.status = format!(
+                    "not refined (convex cost {:.4} above {:.2} × the best, {:.4})",
+                    restrictions[i].cost, scp.candidate_cost_ratio, best_convex
+                );
+                c.cost = None;
+            }
+        }
         let inputs: Vec<(&[usize], &[Vec<f64>])> =
             solved.iter().map(|&i| (&restrictions[i].vertices[..], &restrictions[i].values[..])).collect();
         let refined = refine_all(problem, &tr, &inputs, &scp);
