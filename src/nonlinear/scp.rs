@@ -4,7 +4,7 @@
 //! steps are accepted when the merit `f + μ·Σ viol` drops by a fair share of what the model
 //! predicted, and the penalty μ grows until the violation is within tolerance.
 
-use crate::conic::{ConicProgram, ConicSettings, Var};
+use crate::conic::{ConicProgram, ConicSettings, ConicStatus, Var};
 use std::time::Instant;
 
 /// Whether a linearized row is an equality `g = 0` or an inequality `g ≤ 0`.
@@ -59,6 +59,11 @@ pub trait NonlinearProgram {
     /// Trust-region radii at `x` for a unit trust size: `(variable, radius)`; variables not
     /// listed are free (their constraints are linear in them or conservatively linearized).
     fn trust_radii(&self, x: &[f64]) -> Vec<(usize, f64)>;
+    /// Lazy convex constraints: adds those violated at `x` (a model solution) and returns
+    /// true if it added any, so that the model is solved again. The default has none.
+    fn add_violated(&mut self, _x: &[f64]) -> bool {
+        false
+    }
     /// Re-chooses the row scaling at `x` (called at the start and whenever the penalty
     /// changes, never between a model and its trial point).
     fn rescale(&mut self, _x: &[f64]) {}
@@ -245,7 +250,18 @@ fn solve_model(
     for (j, r) in p.trust_radii(x) {
         prog.add_bounds(first + j, x[j] - trust * r, x[j] + trust * r);
     }
-    let sol = prog.solve(settings);
+    let mut sol = prog.solve(settings);
+    if matches!(sol.status, ConicStatus::Failed | ConicStatus::Limit) && sol.raw_status != "MaxTime" {
+        // Numerical trouble (short segments make rows of very different sizes): once more
+        // with 100× looser tolerances before the trust region is shrunk.
+        let loose = ConicSettings {
+            tol_gap_abs: settings.tol_gap_abs * 100.0,
+            tol_gap_rel: settings.tol_gap_rel * 100.0,
+            tol_feas: settings.tol_feas * 100.0,
+            ..settings.clone()
+        };
+        sol = prog.solve(&loose);
+    }
     tracing::trace!(
         vars = prog.num_vars(),
         rows = prog.num_rows(),
@@ -253,6 +269,7 @@ fn solve_model(
         iterations = sol.iterations,
         solve_s = sol.solve_time_s,
         assembly_s = sol.assembly_time_s,
+        status = sol.raw_status.as_str(),
         "scp subproblem"
     );
     if !sol.is_solved() {
@@ -269,6 +286,29 @@ fn solve_model(
         .sum();
     let model = p.objective(&xn) + mu * model_violation;
     Some((xn, model, sol.iterations))
+}
+
+/// [`solve_model`], repeated while the program adds lazy constraints the solution violates
+/// (at most 10 rounds; each counts as an iteration).
+fn solve_lazily(
+    p: &mut impl NonlinearProgram,
+    x: &[f64],
+    ev: &Eval,
+    trust: f64,
+    mu: f64,
+    settings: &ConicSettings,
+    iterations: &mut usize,
+) -> Option<(Vec<f64>, f64, u32)> {
+    let mut its = 0;
+    for round in 0..10 {
+        let (xn, model, k) = solve_model(p, x, ev, trust, mu, settings)?;
+        its += k;
+        if round == 9 || !p.add_violated(&xn) {
+            return Some((xn, model, its));
+        }
+        *iterations += 1;
+    }
+    None
 }
 
 /// Runs SCP from `x0`.
@@ -302,7 +342,7 @@ pub fn solve_scp(p: &mut impl NonlinearProgram, x0: &[f64], s: &ScpSettings) -> 
         let mut conic = s.conic.clone();
         conic.time_limit_s =
             conic.time_limit_s.min((s.time_limit_s - start.elapsed().as_secs_f64()).max(1e-3));
-        let Some((xn, model, its)) = solve_model(p, &x, &ev, trust, mu, &conic) else {
+        let Some((xn, model, its)) = solve_lazily(p, &x, &ev, trust, mu, &conic, &mut iterations) else {
             trust *= s.trust_shrink;
             if trust < s.trust_min {
                 break ScpStatus::SolverFailed;
@@ -322,7 +362,7 @@ pub fn solve_scp(p: &mut impl NonlinearProgram, x0: &[f64], s: &ScpSettings) -> 
                 // value at the trial point pulls the step back onto curved constraints.
                 let shifted = shift_rows(&ev, &evn, &x, &xn);
                 iterations += 1;
-                if let Some((xc, _, its_c)) = solve_model(p, &x, &shifted, trust, mu, &conic) {
+                if let Some((xc, _, its_c)) = solve_lazily(p, &x, &shifted, trust, mu, &conic, &mut iterations) {
                     conic_iterations += its_c;
                     let evc = evaluate(p, &xc);
                     let actual_c = merit - (evc.objective + mu * evc.total_violation);
@@ -345,11 +385,22 @@ pub fn solve_scp(p: &mut impl NonlinearProgram, x0: &[f64], s: &ScpSettings) -> 
                 "scp step"
             );
             if ratio > s.accept_ratio {
+                let change = (evn.objective - ev.objective).abs();
                 x = xn;
                 ev = evn;
                 note_feasible(&x, &ev, &mut best);
                 if ratio > s.grow_ratio {
                     trust = (trust * s.trust_grow).min(s.trust_max);
+                }
+                // Feasible and the objective has settled: done (the penalty's share of the
+                // predicted decrease is only the last bit of violation).
+                if ev.max_violation <= s.violation_tol && change <= s.improvement_tol * ev.objective.abs().max(1.0)
+                {
+                    p.rescale(&x);
+                    ev = evaluate(p, &x);
+                    if ev.max_violation <= s.violation_tol {
+                        break ScpStatus::Converged;
+                    }
                 }
                 false
             } else {

@@ -12,12 +12,17 @@ use super::costs::segment_costs;
 use super::problem::Problem;
 use super::transcribe::{Transcription, VertexKind};
 use crate::conic::{ConicProgram, ConicSettings, Var};
-use crate::gcs::{Constraint, Cost, Emitter, VertexId};
+use crate::gcs::{AffineExpr, ConeType, Constraint, Cost, Emitter, VertexId};
+use crate::gcs::restriction::LAZY_TOL;
 use crate::geometry::{estimate_extent, ConvexSet};
 use crate::nonlinear::{
     solve_scp, ContinuityTerm, DerivativeBoundTerm, DistanceModel, DistanceSample, DistanceTerm,
     LinearizedRow, NonlinearProgram, PointObstacles, RowKind, ScpSettings,
 };
+
+/// H-polytope regions with at least this many faces have their rows added lazily (the 7-D
+/// IRIS regions of the iiwa benchmark have 42-113; 2-D polygons and boxes are always whole).
+pub const LAZY_REGION_FACES: usize = 16;
 
 /// Distance samples per segment when the problem gives no `sample_step`.
 pub const DEFAULT_DISTANCE_SAMPLES: usize = 16;
@@ -28,6 +33,9 @@ pub struct PathProgram<'m> {
     /// First variable of each path vertex.
     pub offsets: Vec<usize>,
     constraints: Vec<Constraint>,
+    /// Region rows `e(x) ≥ 0` of H-polytope regions with many faces, added lazily.
+    lazy_rows: Vec<AffineExpr>,
+    lazy_active: Vec<bool>,
     costs: Vec<Cost>,
     durations: Vec<usize>,
     /// Per coordinate: the span of the warm start's control points (trust-region scale).
@@ -74,6 +82,8 @@ impl<'m> PathProgram<'m> {
             n_vars,
             offsets: offsets.clone(),
             constraints: Vec::new(),
+            lazy_rows: Vec::new(),
+            lazy_active: Vec::new(),
             costs: Vec::new(),
             durations: Vec::new(),
             span: vec![0.0; problem.dimension],
@@ -92,7 +102,15 @@ impl<'m> PathProgram<'m> {
         for k in 0..vertices.len() {
             let Some((gi, ri)) = region_of(k) else { continue };
             let (g, l) = (&problem.subgraphs[gi], place(k));
-            p.constraints.extend(cons::control_points_in_region(&l, &g.regions[ri]));
+            let region = &g.regions[ri];
+            let many = matches!(region, ConvexSet::HPolytope(h) if h.num_faces() >= LAZY_REGION_FACES);
+            for c in cons::control_points_in_region(&l, region) {
+                if many && c.cone == ConeType::Nonneg {
+                    p.lazy_rows.extend(c.rows);
+                } else {
+                    p.constraints.push(c);
+                }
+            }
             if !l.has_h() {
                 continue;
             }
@@ -141,6 +159,15 @@ impl<'m> PathProgram<'m> {
             p.continuity.extend((zero + 1..=top).map(|n| ContinuityTerm::new(u, v, n)));
         }
         p
+    }
+
+    /// Activates the lazy region rows that `x` violates or nearly meets (within 2 % of the
+    /// trajectory's span).
+    pub fn activate_near(&mut self, x: &[f64]) {
+        let margin = 0.02 * self.span.iter().copied().fold(0.0, f64::max);
+        for (r, a) in self.lazy_rows.iter().zip(self.lazy_active.iter_mut()) {
+            *a = *a || r.eval(x) < margin;
+        }
     }
 
     /// Sets the trust-region scale of control points from the spread of `x`'s.
@@ -209,6 +236,12 @@ impl NonlinearProgram for PathProgram<'_> {
         for c in &self.constraints {
             em.constraint(c, &map, None);
         }
+        let mut terms = Vec::new();
+        for (r, _) in self.lazy_rows.iter().zip(&self.lazy_active).filter(|(_, a)| **a) {
+            terms.clear();
+            terms.extend(r.terms.iter().map(|&(i, c)| (first + i, c)));
+            em.prog.add_ge0(&terms, r.constant);
+        }
         for c in &self.costs {
             em.cost(c, &map, None);
         }
@@ -241,6 +274,17 @@ impl NonlinearProgram for PathProgram<'_> {
             return h.collect();
         }
         h.chain(self.points.iter().map(|&(i, j)| (i, self.span[j]))).collect()
+    }
+
+    fn add_violated(&mut self, x: &[f64]) -> bool {
+        let mut added = false;
+        for (r, a) in self.lazy_rows.iter().zip(self.lazy_active.iter_mut()) {
+            if !*a && r.eval(x) < -LAZY_TOL {
+                *a = true;
+                added = true;
+            }
+        }
+        added
     }
 
     fn rescale(&mut self, x: &[f64]) {
@@ -346,17 +390,40 @@ fn polish(prog: &mut PathProgram, x: &[f64], conic: &ConicSettings) -> Option<Ve
         }
         let sol = cp.solve(conic);
         if sol.is_solved() {
-            return Some(sol.x[first..first + prog.n_vars].to_vec());
+            let x = sol.x[first..first + prog.n_vars].to_vec();
+            if prog.add_violated(&x) {
+                // Lazy region rows were missing: solve this ε again with them.
+                return polish(prog, &x, conic);
+            }
+            return Some(x);
         }
     }
     None
+}
+
+/// Largest violation at `x` of a nonconvex row (scaled) or a lazy region row (absolute).
+impl Refined {
+    /// A candidate that was not refined.
+    fn skipped(why: &str) -> Self {
+        Refined {
+            feasible: false,
+            finished: true,
+            objective: f64::INFINITY,
+            violation: f64::INFINITY,
+            values: Vec::new(),
+            solves: 0,
+            status: why.to_string(),
+            time_s: 0.0,
+        }
+    }
 }
 
 fn max_violation(prog: &mut PathProgram, x: &[f64]) -> f64 {
     prog.rescale(x);
     let mut rows = Vec::new();
     prog.linearize(x, &mut rows);
-    rows.iter().map(|r| r.violation()).fold(0.0, f64::max)
+    let lazy = prog.lazy_rows.iter().map(|r| (-r.eval(x)).max(0.0)).fold(0.0, f64::max);
+    rows.iter().map(|r| r.violation()).fold(lazy, f64::max)
 }
 
 /// Refines the path `vertices` from the vertex values `warm` (e.g. its convex restriction).
@@ -376,6 +443,8 @@ pub fn refine_path(
         problem.subgraphs.iter().filter(|g| g.order > 0).map(|g| g.h_max).fold(f64::INFINITY, f64::min);
     prog.stretch_to_bounds(&mut x0, h_max);
     prog.set_span(&x0);
+    prog.lazy_active = vec![false; prog.lazy_rows.len()];
+    prog.activate_near(&x0);
     let split = |x: &[f64], prog: &PathProgram| -> Vec<Vec<f64>> {
         vertices
             .iter()
@@ -424,21 +493,36 @@ pub fn refine_path(
     }
 }
 
-/// Refines the solved paths `paths` (vertices and warm-start values) in parallel, then the
-/// best feasible one again with `settings.tighten`.
+/// Refines the solved paths `paths` (vertices and warm-start values) of tier 0 in parallel,
+/// the other tiers only if none of tier 0 gives a feasible trajectory (`tiers[i]`: 0 or 1),
+/// then the best feasible one again with `settings.tighten`.
 pub fn refine_all(
     problem: &Problem,
     tr: &Transcription,
     paths: &[(&[VertexId], &[Vec<f64>])],
+    tiers: &[u8],
     settings: &RefineSettings,
 ) -> Vec<Refined> {
     use rayon::prelude::*;
     let start = std::time::Instant::now();
     let obstacles = (!problem.obstacles.is_empty()).then(|| PointObstacles::new(&problem.obstacles));
     let model = obstacles.as_ref().map(|m| m as &dyn DistanceModel);
-    let mut out: Vec<Refined> = paths
-        .par_iter()
-        .map(|(vertices, warm)| refine_path(problem, tr, vertices, warm, model, settings, &settings.scp))
+    let refine = |i: usize| refine_path(problem, tr, paths[i].0, paths[i].1, model, settings, &settings.scp);
+    let first: Vec<usize> = (0..paths.len()).filter(|&i| tiers[i] == 0).collect();
+    let mut out: Vec<Option<Refined>> = vec![None; paths.len()];
+    for (i, r) in first.iter().zip(first.par_iter().map(|&i| refine(i)).collect::<Vec<_>>()) {
+        out[*i] = Some(r);
+    }
+    // None of the first tier feasible: refine the rest too.
+    if !out.iter().flatten().any(|r| r.feasible) {
+        let rest: Vec<usize> = (0..paths.len()).filter(|&i| tiers[i] != 0).collect();
+        for (i, r) in rest.iter().zip(rest.par_iter().map(|&i| refine(i)).collect::<Vec<_>>()) {
+            out[*i] = Some(r);
+        }
+    }
+    let mut out: Vec<Refined> = out
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|| Refined::skipped("not refined (convex cost above the cutoff)")))
         .collect();
     let best = (0..out.len())
         .filter(|&i| out[i].feasible)

@@ -376,28 +376,25 @@ fn plan_whole(
             .map(|r| r.cost)
             .fold(f64::INFINITY, f64::min);
         let cutoff = best_convex + (scp.candidate_cost_ratio - 1.0) * best_convex.abs();
-        let solved: Vec<usize> = (0..restrictions.len())
-            .filter(|&i| restrictions[i].solution.is_solved() && restrictions[i].cost <= cutoff)
-            .collect();
-        for (i, c) in candidates.iter_mut().enumerate() {
-            if restrictions[i].solution.is_solved() && !solved.contains(&i) {
-                c.status = format!(
-                    "not refined (convex cost {:.4} above {:.2} × the best, {:.4})",
-                    restrictions[i].cost, scp.candidate_cost_ratio, best_convex
-                );
-                c.cost = None;
-            }
-        }
+        let solved: Vec<usize> = (0..restrictions.len()).filter(|&i| restrictions[i].solution.is_solved()).collect();
+        let tiers: Vec<u8> = solved.iter().map(|&i| u8::from(restrictions[i].cost > cutoff)).collect();
         let inputs: Vec<(&[usize], &[Vec<f64>])> =
             solved.iter().map(|&i| (&restrictions[i].vertices[..], &restrictions[i].values[..])).collect();
-        let refined = refine_all(problem, &tr, &inputs, &scp);
+        let refined = refine_all(problem, &tr, &inputs, &tiers, &scp);
         timing.nonlinear = t3.elapsed().as_secs_f64();
         stats.scp_iterations = refined.iter().map(|r| r.solves).sum();
         best = None;
         let mut best_cost = f64::INFINITY;
         for (&i, rf) in solved.iter().zip(&refined) {
             let c = &mut candidates[i];
-            c.status = rf.status.clone();
+            c.status = if rf.solves == 0 && !rf.feasible {
+                format!(
+                    "not refined (convex cost {:.4} above {:.2} × the best, {:.4})",
+                    restrictions[i].cost, scp.candidate_cost_ratio, best_convex
+                )
+            } else {
+                rf.status.clone()
+            };
             c.time_s += rf.time_s;
             c.cost = rf.feasible.then_some(rf.objective);
             if rf.feasible && rf.objective < best_cost {
