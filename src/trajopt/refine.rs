@@ -298,15 +298,21 @@ impl NonlinearProgram for PathProgram<'_> {
 /// `tighten` (tight tolerances, for the final digits).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RefineSettings {
-    /// The SCP solver (default: [`ScpSettings`] with violation and improvement tolerances
-    /// 1e-4: the polish step makes the result exact, and tighter SCP tolerances cost 2-3×
-    /// the iterations for cost changes below 1e-6 relative on the 2-D benchmarks).
+    /// The SCP solver for every candidate (default: [`ScpSettings`] with violation and
+    /// improvement tolerances 1e-4 and 40 iterations: the polish step makes the result
+    /// exact, the best candidate is tightened afterwards, and on the benchmarks every
+    /// candidate that became the best had converged within 40 iterations).
     pub scp: ScpSettings,
     /// SCP on the best candidate (default: violation and improvement tolerances 1e-6, 120
     /// iterations; None: skip).
     pub tighten: Option<ScpSettings>,
-    /// Largest accepted violation of a nonconvex row, in its scaled units (default 1e-6).
+    /// Largest accepted violation of a bound or distance row, in its scaled units (default
+    /// 1e-6, the checker's bound tolerance).
     pub violation_tol: f64,
+    /// Largest accepted continuity row (a C^k jump relative to `max(1, |q⁽ᴺ⁾|)`, the
+    /// checker's measure; default 5e-5, half the checker's 1e-4). Only reached when the
+    /// polish at fixed durations fails; polished results are continuous to solver precision.
+    pub continuity_tol: f64,
     /// Wall-clock budget, seconds (default: none).
     pub time_limit_s: f64,
     /// Only candidates whose convex-restriction cost is at most this times the best one's
@@ -318,7 +324,12 @@ pub struct RefineSettings {
 
 impl Default for RefineSettings {
     fn default() -> Self {
-        let mut scp = ScpSettings { violation_tol: 1e-4, improvement_tol: 1e-4, ..ScpSettings::default() };
+        let mut scp = ScpSettings {
+            violation_tol: 1e-4,
+            improvement_tol: 1e-4,
+            max_iterations: 40,
+            ..ScpSettings::default()
+        };
         let t = 1e-8;
         (scp.conic.tol_gap_abs, scp.conic.tol_gap_rel, scp.conic.tol_feas) = (t, t, t);
         let tighten =
@@ -327,6 +338,7 @@ impl Default for RefineSettings {
             scp,
             tighten: Some(tighten),
             violation_tol: 1e-6,
+            continuity_tol: 5e-5,
             time_limit_s: f64::INFINITY,
             candidate_cost_ratio: 1.25,
         }
@@ -357,9 +369,9 @@ pub struct Refined {
 /// Makes `x` feasible to solver precision: durations stretched by `1 + ε`, then the control
 /// points re-solved at those durations with every constraint exact (at fixed h each row is
 /// linear in r: distance rows are linearized at `x`, conservatively for convex models).
-/// Tries ε = 0, 1e-7, 1e-6, …, 1e-3 and returns the first feasible result.
+/// Tries ε = 0, 1e-7, 1e-6, …, 1e-2 and returns the first feasible result.
 fn polish(prog: &mut PathProgram, x: &[f64], conic: &ConicSettings) -> Option<Vec<f64>> {
-    for eps in [0.0, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3] {
+    for eps in [0.0, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2] {
         let mut xbar = x.to_vec();
         for &i in &prog.durations {
             xbar[i] *= 1.0 + eps;
@@ -419,11 +431,18 @@ impl Refined {
 }
 
 fn max_violation(prog: &mut PathProgram, x: &[f64]) -> f64 {
+    let (eq, le) = violations(prog, x);
+    eq.max(le)
+}
+
+/// Largest violations at `x`: of continuity rows, and of bound, distance and region rows.
+fn violations(prog: &mut PathProgram, x: &[f64]) -> (f64, f64) {
     prog.rescale(x);
     let mut rows = Vec::new();
     prog.linearize(x, &mut rows);
     let lazy = prog.lazy_rows.iter().map(|r| (-r.eval(x)).max(0.0)).fold(0.0, f64::max);
-    rows.iter().map(|r| r.violation()).fold(lazy, f64::max)
+    let worst = |kind| rows.iter().filter(|r| r.kind == kind).map(|r| r.violation()).fold(0.0, f64::max);
+    (worst(RowKind::Eq), worst(RowKind::Le).max(lazy))
 }
 
 /// Refines the path `vertices` from the vertex values `warm` (e.g. its convex restriction).
@@ -469,8 +488,10 @@ pub fn refine_path(
             _ => what.push_str(", polish failed"),
         }
     }
-    let violation = max_violation(&mut prog, &x);
-    let feasible = violation <= settings.violation_tol && x.iter().all(|v| v.is_finite());
+    let (eq, le) = violations(&mut prog, &x);
+    let violation = eq.max(le);
+    let feasible =
+        le <= settings.violation_tol && eq <= settings.continuity_tol && x.iter().all(|v| v.is_finite());
     let objective = prog.objective(&x);
     let status = match (feasible, finished) {
         (true, true) => format!("solved (nonlinear: {what}, {solves} convex solves)"),
