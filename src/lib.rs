@@ -12,4 +12,5 @@ pub mod geometry;
 pub mod io;
 pub mod nonlinear;
 pub mod plot;
+pub mod retime;
 pub mod trajopt;

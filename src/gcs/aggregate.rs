@@ -100,7 +100,7 @@ pub(crate) fn build(
     for v in (0..nv).filter(|&v| y0[v] != usize::MAX) {
         let base = y0[v];
         let map = |i: usize| base + i;
-        for c in &graph.vertices[v].constraints {
+        for c in graph.vertices[v].relaxation_constraints() {
             em.constraint(c, &map, Some(phi_v[v]));
         }
         for c in &graph.vertices[v].costs {
@@ -114,7 +114,7 @@ pub(crate) fn build(
         let (tp, hp) = (&tpos[u], &hpos[v]);
         for (vertex, pos, start) in [(u, tp, t0[e]), (v, hp, h0[e])] {
             let map = |i: usize| start + pos[i];
-            for c in &graph.vertices[vertex].constraints {
+            for c in graph.vertices[vertex].relaxation_constraints() {
                 let small = c.rows.len() <= copy_rows_max;
                 if small && c.rows.iter().all(|r| r.terms.iter().all(|&(i, _)| pos[i] != usize::MAX)) {
                     em.constraint(c, &map, p);

@@ -140,6 +140,17 @@ pub struct Vertex {
     /// (a cheaper, looser relaxation that is still a valid lower bound; see
     /// `trajopt::TranscriptionSettings`).
     pub restriction_only: Vec<Constraint>,
+    /// Constraints the relaxation enforces but the restriction leaves out (e.g. the duration
+    /// ranges of piecewise-McCormick copies of a region, which shape the flows; a restricted
+    /// path is then solved on the region itself).
+    pub relaxation_only: Vec<Constraint>,
+}
+
+impl Vertex {
+    /// Every constraint of the vertex in the relaxation.
+    pub fn relaxation_constraints(&self) -> impl Iterator<Item = &Constraint> {
+        self.constraints.iter().chain(&self.relaxation_only)
+    }
 }
 
 /// A directed edge with constraints and costs over `[x_u (0..dim_u), x_v (dim_u..)]`.

@@ -169,7 +169,7 @@ pub fn solve_relaxation(
         // Head copy: the full set of v, and v's costs when v keeps full copies on in-edges.
         let hmap = |i: usize| head0[e] + i;
         let vert_v = &graph.vertices[v];
-        for c in &vert_v.constraints {
+        for c in vert_v.relaxation_constraints() {
             em.constraint(c, &hmap, p);
         }
         if full_on_in[v] {
@@ -181,7 +181,7 @@ pub fn solve_relaxation(
         let tp = &tail_pos[u];
         let tmap = |i: usize| tail0[e] + tp[i];
         let vert_u = &graph.vertices[u];
-        for c in &vert_u.constraints {
+        for c in vert_u.relaxation_constraints() {
             if c.rows.iter().all(|r| r.terms.iter().all(|&(i, _)| tp[i] != usize::MAX)) {
                 em.constraint(c, &tmap, p);
             }

@@ -257,4 +257,10 @@ pub(crate) struct SolverFile {
     /// Rounds of local search on the best rounded path (an extension of format 1).
     #[serde(default)]
     pub local_search: Option<usize>,
+    /// `"h0"` (default) or `"mccormick"`: the derivative-bound surrogate (an extension).
+    #[serde(default)]
+    pub derivative_surrogate: Option<String>,
+    /// Copies per region of the McCormick surrogate (default 3; an extension).
+    #[serde(default)]
+    pub mccormick_pieces: Option<usize>,
 }

@@ -28,7 +28,7 @@ use super::error::ProblemError;
 use super::problem_file::{ConnectionFile, Num, ProblemFile, SolverFile, PROBLEM_FORMAT};
 use super::sets::{self, SetUse};
 use super::subgraph::{defaults, subgraph, Defaults};
-use crate::trajopt::problem::RelaxationKind;
+use crate::trajopt::problem::{DerivativeSurrogate, RelaxationKind};
 use crate::trajopt::{Connection, Problem, SolverOptions, Subgraph};
 
 /// Default smallest segment duration, seconds.
@@ -217,6 +217,29 @@ fn solver(s: Option<&SolverFile>) -> Result<SolverOptions, ProblemError> {
             return Err(ProblemError::invalid(
                 "solver.relaxation",
                 format!("`{other}` is not one of `fast`, `tight`"),
+            ))
+        }
+    };
+    let pieces = match s.mccormick_pieces {
+        Some(0) => return Err(ProblemError::invalid("solver.mccormick_pieces", "0 must be ≥ 1")),
+        Some(k) if k > 16 => {
+            return Err(ProblemError::invalid("solver.mccormick_pieces", format!("{k} is more than 16")))
+        }
+        k => k.unwrap_or(3),
+    };
+    o.derivative_surrogate = match (s.derivative_surrogate.as_deref(), s.mccormick_pieces) {
+        (None | Some("h0"), None) => DerivativeSurrogate::H0,
+        (None | Some("h0"), Some(_)) => {
+            return Err(ProblemError::invalid(
+                "solver.mccormick_pieces",
+                "given without `derivative_surrogate: mccormick`",
+            ))
+        }
+        (Some("mccormick"), _) => DerivativeSurrogate::McCormick { pieces },
+        (Some(other), _) => {
+            return Err(ProblemError::invalid(
+                "solver.derivative_surrogate",
+                format!("`{other}` is not one of `h0`, `mccormick`"),
             ))
         }
     };

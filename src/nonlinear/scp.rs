@@ -362,7 +362,9 @@ pub fn solve_scp(p: &mut impl NonlinearProgram, x0: &[f64], s: &ScpSettings) -> 
                 // value at the trial point pulls the step back onto curved constraints.
                 let shifted = shift_rows(&ev, &evn, &x, &xn);
                 iterations += 1;
-                if let Some((xc, _, its_c)) = solve_lazily(p, &x, &shifted, trust, mu, &conic, &mut iterations) {
+                if let Some((xc, _, its_c)) =
+                    solve_lazily(p, &x, &shifted, trust, mu, &conic, &mut iterations)
+                {
                     conic_iterations += its_c;
                     let evc = evaluate(p, &xc);
                     let actual_c = merit - (evc.objective + mu * evc.total_violation);
@@ -394,7 +396,8 @@ pub fn solve_scp(p: &mut impl NonlinearProgram, x0: &[f64], s: &ScpSettings) -> 
                 }
                 // Feasible and the objective has settled: done (the penalty's share of the
                 // predicted decrease is only the last bit of violation).
-                if ev.max_violation <= s.violation_tol && change <= s.improvement_tol * ev.objective.abs().max(1.0)
+                if ev.max_violation <= s.violation_tol
+                    && change <= s.improvement_tol * ev.objective.abs().max(1.0)
                 {
                     p.rescale(&x);
                     ev = evaluate(p, &x);

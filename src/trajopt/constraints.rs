@@ -88,6 +88,36 @@ pub fn derivative_bound_surrogate(l: &Layout, order: usize, b: &Bounds, h0: f64)
     Constraint { cone: ConeType::Nonneg, rows }
 }
 
+/// The McCormick surrogate `r⁽ᴺ⁾ ∈ (α·h + β)·D` for `h ∈ [lo, hi]`, where `α·h + β` is the
+/// secant of hᴺ over the interval (thesis eq. 3.9): it over-estimates hᴺ there, so the
+/// surrogate relaxes the true bound on that interval.
+pub fn derivative_bound_mccormick(l: &Layout, order: usize, b: &Bounds, lo: f64, hi: f64) -> Constraint {
+    let n = order as i32;
+    let (alpha, beta) = if hi > lo {
+        let a = (hi.powi(n) - lo.powi(n)) / (hi - lo);
+        (a, lo.powi(n) - a * lo)
+    } else {
+        (0.0, lo.powi(n))
+    };
+    let mut rows = Vec::new();
+    if order <= l.order {
+        for i in 0..=l.order - order {
+            for j in 0..l.n {
+                let e = l.derivative_cp(order, i, j, 1.0);
+                // ub·(α h + β) − e ≥ 0   and   e − lb·(α h + β) ≥ 0.
+                for (sign, bound) in [(-1.0, b.ub[j]), (1.0, b.lb[j])] {
+                    if bound.is_finite() {
+                        let mut t: Vec<_> = e.terms.iter().map(|&(v, c)| (v, sign * c)).collect();
+                        t.push((l.h(), -sign * bound * alpha));
+                        rows.push(AffineExpr::new(t, -sign * bound * beta));
+                    }
+                }
+            }
+        }
+    }
+    Constraint { cone: ConeType::Nonneg, rows }
+}
+
 /// Velocity bounds at one end of a segment: `r'(end) ∈ h·[lb, ub]`.
 pub fn endpoint_velocity_bounds(l: &Layout, at_end: bool, b: &Bounds) -> Constraint {
     let mut rows = Vec::new();

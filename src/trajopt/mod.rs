@@ -8,7 +8,8 @@ pub mod trajectory;
 
 pub use check::CheckReport;
 pub use problem::{
-    Bounds, Connection, CostWeights, DerivativeBound, EdgeRule, Obstacle, Problem, SolverOptions, Subgraph,
+    Bounds, Connection, CostWeights, DerivativeBound, DerivativeSurrogate, EdgeRule, Obstacle, Problem,
+    SolverOptions, Subgraph,
 };
 pub use result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
 pub use trajectory::{Segment, Trajectory};

@@ -128,6 +128,20 @@ pub enum RelaxationKind {
     Tight,
 }
 
+/// How derivative bounds of order ≥ 2 enter the convex relaxation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DerivativeSurrogate {
+    /// `r⁽ᴺ⁾ ∈ h0^{N−1}·h·D` (thesis eq. 3.10; the default).
+    H0,
+    /// Piecewise McCormick: each region of a subgraph with derivative bounds is copied
+    /// `pieces` times, each copy with its own duration range and the secant of hᴺ over it
+    /// (thesis eq. 3.9, Figure 3.1; `"derivative_surrogate": "mccormick"` in files).
+    McCormick {
+        /// Copies per region (`"mccormick_pieces"`, default 3: slow, normal, fast).
+        pieces: usize,
+    },
+}
+
 /// Solver options of a problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolverOptions {
@@ -146,6 +160,8 @@ pub struct SolverOptions {
     /// Rounds of local search (insert / remove / substitute one region) on the best rounded
     /// path (`"local_search"` in files; default 0, off).
     pub local_search: usize,
+    /// The derivative-bound surrogate of the relaxation (`"derivative_surrogate"`).
+    pub derivative_surrogate: DerivativeSurrogate,
 }
 
 impl Default for SolverOptions {
@@ -158,6 +174,7 @@ impl Default for SolverOptions {
             time_limit_s: None,
             relaxation: RelaxationKind::Fast,
             local_search: 0,
+            derivative_surrogate: DerivativeSurrogate::H0,
         }
     }
 }

@@ -12,8 +12,8 @@ use super::costs::segment_costs;
 use super::problem::Problem;
 use super::transcribe::{Transcription, VertexKind};
 use crate::conic::{ConicProgram, ConicSettings, Var};
-use crate::gcs::{AffineExpr, ConeType, Constraint, Cost, Emitter, VertexId};
 use crate::gcs::restriction::LAZY_TOL;
+use crate::gcs::{AffineExpr, ConeType, Constraint, Cost, Emitter, VertexId};
 use crate::geometry::{estimate_extent, ConvexSet};
 use crate::nonlinear::{
     solve_scp, ContinuityTerm, DerivativeBoundTerm, DistanceModel, DistanceSample, DistanceTerm,

@@ -376,7 +376,8 @@ fn plan_whole(
             .map(|r| r.cost)
             .fold(f64::INFINITY, f64::min);
         let cutoff = best_convex + (scp.candidate_cost_ratio - 1.0) * best_convex.abs();
-        let solved: Vec<usize> = (0..restrictions.len()).filter(|&i| restrictions[i].solution.is_solved()).collect();
+        let solved: Vec<usize> =
+            (0..restrictions.len()).filter(|&i| restrictions[i].solution.is_solved()).collect();
         let tiers: Vec<u8> = solved.iter().map(|&i| u8::from(restrictions[i].cost > cutoff)).collect();
         let inputs: Vec<(&[usize], &[Vec<f64>])> =
             solved.iter().map(|&i| (&restrictions[i].vertices[..], &restrictions[i].values[..])).collect();

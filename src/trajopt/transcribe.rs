@@ -5,7 +5,7 @@
 use super::constraints as cons;
 use super::costs::segment_costs;
 use super::layout::Layout;
-use super::problem::{Connection, EdgeRule, Problem, Subgraph};
+use super::problem::{Connection, DerivativeSurrogate, EdgeRule, Problem, Subgraph};
 use crate::gcs::{Constraint, Graph, Vertex, VertexId};
 use crate::geometry::{intersects_all, ConvexSet, GeometryError};
 use rayon::prelude::*;
@@ -48,7 +48,16 @@ pub struct Transcription {
 }
 
 /// Vertex variables, set and costs of region `r` of subgraph `g`.
-fn region_vertex(p: &Problem, g: &Subgraph, r: usize, opts: &TranscriptionSettings) -> (Vertex, Layout) {
+/// With `h_range = Some((lo, hi))` the duration is restricted to `[lo, hi]` and derivative
+/// bounds use the McCormick secant of hᴺ over it (thesis eq. 3.9); otherwise the h0
+/// surrogate (eq. 3.10).
+fn region_vertex(
+    p: &Problem,
+    g: &Subgraph,
+    r: usize,
+    opts: &TranscriptionSettings,
+    h_range: Option<(f64, f64)>,
+) -> (Vertex, Layout) {
     let l = Layout::new(p.dimension, g.order);
     let region = &g.regions[r];
     let faces = match region {
@@ -65,23 +74,61 @@ fn region_vertex(p: &Problem, g: &Subgraph, r: usize, opts: &TranscriptionSettin
             constraints.extend(rows);
         }
     }
+    let mut relaxation_only = Vec::new();
     if l.has_h() {
         constraints.push(cons::duration_bounds(&l, g.h_min, g.h_max));
         if let Some(v) = &g.velocity_bounds {
             constraints.push(cons::velocity_bounds(&l, v));
         }
         for d in &g.derivative_bounds {
-            constraints.push(cons::derivative_bound_surrogate(&l, d.order, &d.bounds, d.h0));
+            let h0 = cons::derivative_bound_surrogate(&l, d.order, &d.bounds, d.h0);
+            match h_range {
+                // The copy's range and secant shape the relaxation; a rounded path is
+                // restricted on the region with the h0 surrogate, like without copies.
+                Some((lo, hi)) => {
+                    relaxation_only.push(cons::duration_bounds(&l, lo, hi));
+                    relaxation_only.push(cons::derivative_bound_mccormick(&l, d.order, &d.bounds, lo, hi));
+                    restriction_only.push(h0);
+                }
+                None => constraints.push(h0),
+            }
         }
     }
+    let name = match h_range {
+        Some((lo, hi)) => format!("{}[{r}] h∈[{lo:.3e}, {hi:.3e}]", g.name),
+        None => format!("{}[{r}]", g.name),
+    };
     let v = Vertex {
-        name: format!("{}[{r}]", g.name),
+        name,
         dim: l.dim(),
         constraints,
         costs: segment_costs(&l, &g.costs),
         restriction_only,
+        relaxation_only,
     };
     (v, l)
+}
+
+/// Duration ranges of the copies of each region of `g`: `[None]` (one vertex, h0 surrogate)
+/// unless the problem asks for the piecewise-McCormick surrogate and `g` has derivative
+/// bounds; then K ranges ("fast … slow", thesis Figure 3.1) split at `h0·2^(i − K/2)`,
+/// i = 1 … K−1, clipped to `[h_min, h_max]`.
+fn mccormick_ranges(p: &Problem, g: &Subgraph) -> Vec<Option<(f64, f64)>> {
+    match p.solver.derivative_surrogate {
+        DerivativeSurrogate::McCormick { pieces } if g.order > 0 && !g.derivative_bounds.is_empty() => {
+            let k = pieces.max(1);
+            let mut cuts = vec![g.h_min];
+            for i in 1..k {
+                let c = g.h0() * 2f64.powf(i as f64 - k as f64 / 2.0);
+                if c > *cuts.last().unwrap_or(&g.h_min) && c < g.h_max {
+                    cuts.push(c);
+                }
+            }
+            cuts.push(g.h_max);
+            cuts.windows(2).map(|w| Some((w[0], w[1]))).collect()
+        }
+        _ => vec![None],
+    }
 }
 
 /// Options of the transcription.
@@ -224,16 +271,25 @@ pub fn transcribe_with(
     let mut kinds = Vec::new();
     let mut layouts = Vec::new();
     let mut ids: Vec<Vec<VertexId>> = Vec::new();
+    // copies[v]: every vertex standing for the same region as v (McCormick pieces), v first.
+    let mut copies: HashMap<VertexId, Vec<VertexId>> = HashMap::new();
     for (gi, g) in p.subgraphs.iter().enumerate() {
         let mut row = Vec::new();
+        let ranges = mccormick_ranges(p, g);
         for r in 0..g.regions.len() {
-            let (v, l) = region_vertex(p, g, r, opts);
-            row.push(graph.add_vertex(v));
-            kinds.push(VertexKind::Region { subgraph: gi, region: r });
-            layouts.push(l);
+            let mut these = Vec::new();
+            for range in &ranges {
+                let (v, l) = region_vertex(p, g, r, opts, *range);
+                these.push(graph.add_vertex(v));
+                kinds.push(VertexKind::Region { subgraph: gi, region: r });
+                layouts.push(l);
+            }
+            row.push(these[0]);
+            copies.insert(these[0], these);
         }
         ids.push(row);
     }
+    let all = |v: VertexId| copies.get(&v).cloned().unwrap_or_else(|| vec![v]);
 
     // Candidate edges: inside subgraphs of order ≥ 1, then along connections.
     let mut cands: Vec<EdgeCandidate> = Vec::new();
@@ -274,9 +330,11 @@ pub fn transcribe_with(
         VertexKind::Region { subgraph, .. } => subgraph,
         VertexKind::Dummy => usize::MAX,
     };
-    for (u, v) in explicit {
-        let g = &p.subgraphs[region_of(u)];
-        graph.add_edge(u, v, internal_edge(&layouts[u], &layouts[v], g), Vec::new());
+    for (u0, v0) in explicit {
+        let g = &p.subgraphs[region_of(u0)];
+        for (u, v) in all(u0).into_iter().flat_map(|u| all(v0).into_iter().map(move |v| (u, v))) {
+            graph.add_edge(u, v, internal_edge(&layouts[u], &layouts[v], g), Vec::new());
+        }
     }
     // Edges in a fixed order (i → j for all i ≠ j, row by row; then connections), so that
     // edge ids, and with them the seeded rounding, do not depend on how pairs were tested.
@@ -291,30 +349,34 @@ pub fn transcribe_with(
         }
         for i in 0..g.regions.len() {
             for j in (0..g.regions.len()).filter(|&j| j != i) {
-                let (u, v) = (ids[gi][i], ids[gi][j]);
-                if internal.get(&(u, v)).copied().unwrap_or(false) {
-                    graph.add_edge(u, v, internal_edge(&layouts[u], &layouts[v], g), Vec::new());
+                let (u0, v0) = (ids[gi][i], ids[gi][j]);
+                if internal.get(&(u0, v0)).copied().unwrap_or(false) {
+                    for (u, v) in all(u0).into_iter().flat_map(|u| all(v0).into_iter().map(move |v| (u, v))) {
+                        graph.add_edge(u, v, internal_edge(&layouts[u], &layouts[v], g), Vec::new());
+                    }
                 }
             }
         }
     }
     for (c, _) in cands.iter().zip(&keep).filter(|(c, k)| **k && !c.mirror) {
-        let (lu, lv) = (layouts[c.u], layouts[c.v]);
         if let Some(ci) = c.conn {
-            graph.add_edge(c.u, c.v, connection_edge(p, &p.connections[ci], &lu, &lv), Vec::new());
+            for (u, v) in all(c.u).into_iter().flat_map(|u| all(c.v).into_iter().map(move |v| (u, v))) {
+                let (lu, lv) = (layouts[u], layouts[v]);
+                graph.add_edge(u, v, connection_edge(p, &p.connections[ci], &lu, &lv), Vec::new());
+            }
         }
     }
 
     // Sources and targets: the single region, or a dummy joined to every region.
     let mut terminal = |gi: usize, is_source: bool, graph: &mut Graph| -> VertexId {
-        if ids[gi].len() == 1 {
+        if ids[gi].len() == 1 && all(ids[gi][0]).len() == 1 {
             return ids[gi][0];
         }
         let name = if is_source { "source" } else { "target" };
         let d = graph.add_vertex(Vertex { name: name.into(), ..Vertex::default() });
         kinds.push(VertexKind::Dummy);
         layouts.push(Layout::new(0, 0));
-        for &r in &ids[gi] {
+        for r in ids[gi].iter().flat_map(|&r| all(r)) {
             if is_source {
                 graph.add_edge(d, r, Vec::new(), Vec::new());
             } else {
@@ -325,6 +387,7 @@ pub fn transcribe_with(
     };
     let source = terminal(p.source, true, &mut graph);
     let target = terminal(p.target, false, &mut graph);
+    // Copies of one region (McCormick pieces) are twins too: their paths refine alike.
     let twin = (0..kinds.len())
         .map(|v| match kinds[v] {
             VertexKind::Region { subgraph, region } => {
