@@ -29,7 +29,7 @@ run() { # name problem method
 }
 
 run 2d_gcs "$bench/2d_gcs.json" "GCS (convex)"
-if "$bin" retime "$bench/2d_ngcs.json" "$out/2d_gcs.json" --out "$out/2d_gcs_topp.json" >"$out/2d_gcs_topp.txt" 2>&1; then
+if "$bin" retime "$bench/2d_gcs.json" "$out/2d_gcs.json" --max-acceleration 1 --out "$out/2d_gcs_topp.json" >"$out/2d_gcs_topp.txt" 2>&1; then
   printf '| 2d_gcs_topp | GCS + TOPP-RA | retimed | %s | - | - | %s |\n' "$(field "$out/2d_gcs_topp.json" duration)" \
     "$(python3 -c "import json,sys; print('pass' if json.load(open(sys.argv[1]))['check']['passed'] else 'FAIL')" "$out/2d_gcs_topp.json")"
 else

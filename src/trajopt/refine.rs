@@ -299,9 +299,9 @@ impl NonlinearProgram for PathProgram<'_> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RefineSettings {
     /// The SCP solver for every candidate (default: [`ScpSettings`] with violation and
-    /// improvement tolerances 1e-4 and 40 iterations: the polish step makes the result
-    /// exact, the best candidate is tightened afterwards, and on the benchmarks every
-    /// candidate that became the best had converged within 40 iterations).
+    /// improvement tolerances 1e-4 and 25 iterations: the polish step makes the result
+    /// exact, the best candidate is tightened afterwards; on the benchmarks 25 instead of
+    /// 80 iterations changed no cost by more than 3e-4 relative and halved the time).
     pub scp: ScpSettings,
     /// SCP on the best candidate (default: violation and improvement tolerances 1e-6, 120
     /// iterations; None: skip).
@@ -327,7 +327,7 @@ impl Default for RefineSettings {
         let mut scp = ScpSettings {
             violation_tol: 1e-4,
             improvement_tol: 1e-4,
-            max_iterations: 40,
+            max_iterations: 25,
             ..ScpSettings::default()
         };
         let t = 1e-8;
