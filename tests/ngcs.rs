@@ -5,7 +5,9 @@
 
 use gcs_planner::io::{parse_problem_str, read_problem_file, FileFormat};
 use gcs_planner::trajopt::check::{check_trajectory, obstacle_distance_lower_bound};
-use gcs_planner::trajopt::{plan, PlanResult, PlanStatus, PlannerSettings, Problem, Trajectory};
+use gcs_planner::trajopt::{
+    plan, DerivativeSurrogate, PlanResult, PlanStatus, PlannerSettings, Problem, Trajectory,
+};
 use std::path::PathBuf;
 
 fn shared(name: &str) -> Option<Problem> {
@@ -158,4 +160,15 @@ fn a_time_limit_returns_in_time_with_the_best_feasible_trajectory_or_none() {
             assert_eq!(r.status, PlanStatus::TimeLimit);
         }
     }
+}
+
+#[test]
+fn the_piecewise_mccormick_relaxation_bounds_and_solves() {
+    let Some(mut problem) = shared("2d_ngcs.json") else { return };
+    problem.solver.derivative_surrogate = DerivativeSurrogate::McCormick { pieces: 3 };
+    let (r, _) = solved(&problem);
+    let (lower, cost) = (r.relaxation_cost.expect("bound"), r.cost.expect("cost"));
+    assert!(lower <= cost, "relaxation {lower} above the refined cost {cost}");
+    // Within 1 % of Drake + SNOPT (the copies change which paths are rounded).
+    assert!(cost <= 24.296 * 1.01, "cost {cost}");
 }

@@ -370,8 +370,16 @@ pub struct Refined {
 /// points re-solved at those durations with every constraint exact (at fixed h each row is
 /// linear in r: distance rows are linearized at `x`, conservatively for convex models).
 /// Tries ε = 0, 1e-7, 1e-6, …, 1e-2 and returns the first feasible result.
-fn polish(prog: &mut PathProgram, x: &[f64], conic: &ConicSettings) -> Option<Vec<f64>> {
-    for eps in [0.0, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2] {
+fn polish(
+    prog: &mut PathProgram,
+    x: &[f64],
+    conic: &ConicSettings,
+    deadline: Option<std::time::Instant>,
+) -> Option<Vec<f64>> {
+    for (k, eps) in [0.0, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2].into_iter().enumerate() {
+        if k > 0 && deadline.is_some_and(|d| std::time::Instant::now() > d) {
+            return None;
+        }
         let mut xbar = x.to_vec();
         for &i in &prog.durations {
             xbar[i] *= 1.0 + eps;
@@ -405,7 +413,7 @@ fn polish(prog: &mut PathProgram, x: &[f64], conic: &ConicSettings) -> Option<Ve
             let x = sol.x[first..first + prog.n_vars].to_vec();
             if prog.add_violated(&x) {
                 // Lazy region rows were missing: solve this ε again with them.
-                return polish(prog, &x, conic);
+                return polish(prog, &x, conic, deadline);
             }
             return Some(x);
         }
@@ -456,6 +464,15 @@ pub fn refine_path(
     scp: &ScpSettings,
 ) -> Refined {
     let start = std::time::Instant::now();
+    let deadline = settings
+        .time_limit_s
+        .is_finite()
+        .then(|| start + std::time::Duration::from_secs_f64(settings.time_limit_s.max(0.0)));
+    if deadline.is_some_and(|d| std::time::Instant::now() > d) {
+        let mut r = Refined::skipped("time_limit (not refined: solver.time_limit_s ran out first)");
+        r.finished = false;
+        return r;
+    }
     let mut prog = PathProgram::new(problem, tr, vertices, model);
     let mut x0: Vec<f64> = warm.iter().flatten().copied().collect();
     let h_max =
@@ -480,7 +497,7 @@ pub fn refine_path(
     let mut solves = r.iterations;
     if x.iter().all(|v| v.is_finite()) && max_violation(&mut prog, &x) > 0.0 {
         solves += 1;
-        match polish(&mut prog, &x, &scp.conic) {
+        match polish(&mut prog, &x, &scp.conic, deadline) {
             Some(p) if max_violation(&mut prog, &p) <= max_violation(&mut prog, &x) => {
                 x = p;
                 what.push_str(", polished");
@@ -528,7 +545,12 @@ pub fn refine_all(
     let start = std::time::Instant::now();
     let obstacles = (!problem.obstacles.is_empty()).then(|| PointObstacles::new(&problem.obstacles));
     let model = obstacles.as_ref().map(|m| m as &dyn DistanceModel);
-    let refine = |i: usize| refine_path(problem, tr, paths[i].0, paths[i].1, model, settings, &settings.scp);
+    // One deadline for all candidates: later ones get what is left of the budget.
+    let refine = |i: usize| {
+        let mut s = settings.clone();
+        s.time_limit_s = settings.time_limit_s - start.elapsed().as_secs_f64();
+        refine_path(problem, tr, paths[i].0, paths[i].1, model, &s, &settings.scp)
+    };
     let first: Vec<usize> = (0..paths.len()).filter(|&i| tiers[i] == 0).collect();
     let mut out: Vec<Option<Refined>> = vec![None; paths.len()];
     for (i, r) in first.iter().zip(first.par_iter().map(|&i| refine(i)).collect::<Vec<_>>()) {
