@@ -687,25 +687,25 @@ fn mutations_never_panic_and_give_one_line() {
 fn the_derivative_surrogate_extension_parses_and_rejects_bad_values() {
     use gcs_planner::trajopt::DerivativeSurrogate;
     let mut v = base();
-    *at(&mut v, "/solver/derivative_surrogate") = json!("mccormick");
+    v["solver"]["derivative_surrogate"] = json!("mccormick");
     assert_eq!(
         parse(&v).expect("parses").solver.derivative_surrogate,
         DerivativeSurrogate::McCormick { pieces: 3 }
     );
-    *at(&mut v, "/solver/mccormick_pieces") = json!(2);
+    v["solver"]["mccormick_pieces"] = json!(2);
     assert_eq!(
         parse(&v).expect("parses").solver.derivative_surrogate,
         DerivativeSurrogate::McCormick { pieces: 2 }
     );
-    *at(&mut v, "/solver/mccormick_pieces") = json!(0);
+    v["solver"]["mccormick_pieces"] = json!(0);
     has(&err(&v), &["solver.mccormick_pieces", "0"]);
-    *at(&mut v, "/solver/mccormick_pieces") = json!(3);
-    *at(&mut v, "/solver/derivative_surrogate") = json!("secant");
+    v["solver"]["mccormick_pieces"] = json!(3);
+    v["solver"]["derivative_surrogate"] = json!("secant");
     has(&err(&v), &["solver.derivative_surrogate", "secant"]);
-    *at(&mut v, "/solver/derivative_surrogate") = json!("h0");
+    v["solver"]["derivative_surrogate"] = json!("h0");
     has(&err(&v), &["solver.mccormick_pieces", "without"]);
     let mut v = base();
     assert_eq!(parse(&v).expect("parses").solver.derivative_surrogate, DerivativeSurrogate::H0);
-    *at(&mut v, "/solver/derivative_surrogate") = json!(3);
+    v["solver"]["derivative_surrogate"] = json!(3);
     has(&err(&v), &["solver.derivative_surrogate"]);
 }
