@@ -7,5 +7,7 @@ pub mod scp;
 pub mod terms;
 
 pub use distance::{DistanceModel, DistanceSample, PointObstacles};
-pub use scp::{solve_scp, LinearizedRow, NonlinearProgram, RowKind, ScpResult, ScpSettings, ScpStatus};
+pub use scp::{
+    solve_scp, solve_scp_with, LinearizedRow, NonlinearProgram, RowKind, ScpResult, ScpSettings, ScpStatus,
+};
 pub use terms::{ContinuityTerm, DerivativeBoundTerm, DistanceTerm};

@@ -151,6 +151,8 @@ pub enum ScpStatus {
     TimeLimit,
     /// A convex subproblem could not be solved at any trust size.
     SolverFailed,
+    /// The caller's `abandon` test said the run cannot win (see [`solve_scp_with`]).
+    Abandoned,
 }
 
 /// Result of [`solve_scp`].
@@ -313,6 +315,17 @@ fn solve_lazily(
 
 /// Runs SCP from `x0`.
 pub fn solve_scp(p: &mut impl NonlinearProgram, x0: &[f64], s: &ScpSettings) -> ScpResult {
+    solve_scp_with(p, x0, s, &|_, _| false)
+}
+
+/// Runs SCP from `x0`; after every accepted step `abandon(f(x), max violation)` may stop the
+/// run (status [`ScpStatus::Abandoned`]), e.g. when another run already found a better point.
+pub fn solve_scp_with(
+    p: &mut impl NonlinearProgram,
+    x0: &[f64],
+    s: &ScpSettings,
+    abandon: &dyn Fn(f64, f64) -> bool,
+) -> ScpResult {
     let start = Instant::now();
     let mut x = x0.to_vec();
     p.rescale(&x);
@@ -393,6 +406,9 @@ pub fn solve_scp(p: &mut impl NonlinearProgram, x0: &[f64], s: &ScpSettings) -> 
                 note_feasible(&x, &ev, &mut best);
                 if ratio > s.grow_ratio {
                     trust = (trust * s.trust_grow).min(s.trust_max);
+                }
+                if abandon(ev.objective, ev.max_violation) {
+                    break ScpStatus::Abandoned;
                 }
                 // Feasible and the objective has settled: done (the penalty's share of the
                 // predicted decrease is only the last bit of violation).

@@ -16,7 +16,7 @@ use crate::gcs::restriction::LAZY_TOL;
 use crate::gcs::{AffineExpr, ConeType, Constraint, Cost, Emitter, VertexId};
 use crate::geometry::{estimate_extent, ConvexSet};
 use crate::nonlinear::{
-    solve_scp, ContinuityTerm, DerivativeBoundTerm, DistanceModel, DistanceSample, DistanceTerm,
+    solve_scp_with, ContinuityTerm, DerivativeBoundTerm, DistanceModel, DistanceSample, DistanceTerm,
     LinearizedRow, NonlinearProgram, PointObstacles, RowKind, ScpSettings,
 };
 
@@ -320,6 +320,11 @@ pub struct RefineSettings {
     /// benchmarks the convex costs of the rounded paths spread by 10-180 % and the best
     /// refined path came from a convex cost at most 17 % above the best (uav_ngcs).
     pub candidate_cost_ratio: f64,
+    /// A candidate's SCP stops once it is nearly feasible (violation ≤ 1e-2) with an objective
+    /// more than this fraction above the best candidate refined so far (default 0.02;
+    /// infinity: never). Candidates run best convex cost first, so the likely winners finish
+    /// early; nearly feasible iterates cost less than the feasible point they lead to.
+    pub abandon_margin: f64,
 }
 
 impl Default for RefineSettings {
@@ -341,6 +346,7 @@ impl Default for RefineSettings {
             continuity_tol: 5e-5,
             time_limit_s: f64::INFINITY,
             candidate_cost_ratio: 1.25,
+            abandon_margin: 0.02,
         }
     }
 }
@@ -453,16 +459,27 @@ fn violations(prog: &mut PathProgram, x: &[f64]) -> (f64, f64) {
     (worst(RowKind::Eq), worst(RowKind::Le).max(lazy))
 }
 
+/// What every refinement of one problem shares: the problem, its graph, the distance model.
+#[derive(Clone, Copy)]
+pub struct RefineContext<'a> {
+    /// The problem.
+    pub problem: &'a Problem,
+    /// Its transcription.
+    pub tr: &'a Transcription,
+    /// Distances for minimum-distance rows (none: no such rows).
+    pub model: Option<&'a dyn DistanceModel>,
+}
+
 /// Refines the path `vertices` from the vertex values `warm` (e.g. its convex restriction).
 pub fn refine_path(
-    problem: &Problem,
-    tr: &Transcription,
+    ctx: &RefineContext,
     vertices: &[VertexId],
     warm: &[Vec<f64>],
-    model: Option<&dyn DistanceModel>,
     settings: &RefineSettings,
     scp: &ScpSettings,
+    abandon: &dyn Fn(f64, f64) -> bool,
 ) -> Refined {
+    let (problem, tr, model) = (ctx.problem, ctx.tr, ctx.model);
     let start = std::time::Instant::now();
     let deadline = settings
         .time_limit_s
@@ -490,7 +507,18 @@ pub fn refine_path(
     };
     let mut scp = scp.clone();
     scp.time_limit_s = scp.time_limit_s.min(settings.time_limit_s);
-    let r = solve_scp(&mut prog, &x0, &scp);
+    let r = solve_scp_with(&mut prog, &x0, &scp, abandon);
+    if r.status == crate::nonlinear::ScpStatus::Abandoned {
+        let mut out = Refined::skipped(&format!(
+            "abandoned (nonlinear: objective {:.4} after {} SCP iterations, more than {:.0} % above the best refined candidate)",
+            r.objective,
+            r.iterations,
+            100.0 * settings.abandon_margin
+        ));
+        out.solves = r.iterations;
+        out.time_s = start.elapsed().as_secs_f64();
+        return out;
+    }
     let finished = r.status != crate::nonlinear::ScpStatus::TimeLimit;
     let mut what = format!("SCP {:?}", r.status);
     let mut x = r.x;
@@ -532,36 +560,68 @@ pub fn refine_path(
 }
 
 /// Refines the solved paths `paths` (vertices and warm-start values) of tier 0 in parallel,
-/// the other tiers only if none of tier 0 gives a feasible trajectory (`tiers[i]`: 0 or 1),
-/// then the best feasible one again with `settings.tighten`.
+/// cheapest convex cost (`costs`) first, the other tiers only if none of tier 0 gives a
+/// feasible trajectory (`tiers[i]`: 0 or 1), then the best feasible one again with
+/// `settings.tighten`.
 pub fn refine_all(
     problem: &Problem,
     tr: &Transcription,
     paths: &[(&[VertexId], &[Vec<f64>])],
     tiers: &[u8],
+    costs: &[f64],
     settings: &RefineSettings,
 ) -> Vec<Refined> {
-    use rayon::prelude::*;
+    use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+    use std::sync::Mutex;
     let start = std::time::Instant::now();
     let obstacles = (!problem.obstacles.is_empty()).then(|| PointObstacles::new(&problem.obstacles));
     let model = obstacles.as_ref().map(|m| m as &dyn DistanceModel);
-    // One deadline for all candidates: later ones get what is left of the budget.
+    let ctx = RefineContext { problem, tr, model };
+    // One deadline for all candidates: later ones get what is left of the budget. Workers
+    // take candidates in order of convex cost and share the best refined cost.
+    let best_bits = AtomicU64::new(f64::INFINITY.to_bits());
+    let margin = settings.abandon_margin;
+    let abandon = |objective: f64, violation: f64| {
+        violation <= 1e-2 && objective > f64::from_bits(best_bits.load(Ordering::Relaxed)) * (1.0 + margin)
+    };
     let refine = |i: usize| {
         let mut s = settings.clone();
         s.time_limit_s = settings.time_limit_s - start.elapsed().as_secs_f64();
-        refine_path(problem, tr, paths[i].0, paths[i].1, model, &s, &settings.scp)
+        let r = refine_path(&ctx, paths[i].0, paths[i].1, &s, &settings.scp, &abandon);
+        if r.feasible {
+            let _ = best_bits.fetch_update(Ordering::Relaxed, Ordering::Relaxed, |b| {
+                (r.objective < f64::from_bits(b)).then_some(r.objective.to_bits())
+            });
+        }
+        r
     };
-    let first: Vec<usize> = (0..paths.len()).filter(|&i| tiers[i] == 0).collect();
+    let run = |mut ids: Vec<usize>, out: &mut Vec<Option<Refined>>| {
+        ids.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]));
+        let next = AtomicUsize::new(0);
+        let slots: Vec<Mutex<Option<Refined>>> = (0..paths.len()).map(|_| Mutex::new(None)).collect();
+        rayon::scope(|sc| {
+            for _ in 0..rayon::current_num_threads().clamp(1, ids.len().max(1)) {
+                sc.spawn(|_| loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&i) = ids.get(k) else { break };
+                    let r = refine(i);
+                    if let Ok(mut slot) = slots[i].lock() {
+                        *slot = Some(r);
+                    }
+                });
+            }
+        });
+        for (i, slot) in slots.into_iter().enumerate() {
+            if let Some(r) = slot.into_inner().ok().flatten() {
+                out[i] = Some(r);
+            }
+        }
+    };
     let mut out: Vec<Option<Refined>> = vec![None; paths.len()];
-    for (i, r) in first.iter().zip(first.par_iter().map(|&i| refine(i)).collect::<Vec<_>>()) {
-        out[*i] = Some(r);
-    }
+    run((0..paths.len()).filter(|&i| tiers[i] == 0).collect(), &mut out);
     // None of the first tier feasible: refine the rest too.
     if !out.iter().flatten().any(|r| r.feasible) {
-        let rest: Vec<usize> = (0..paths.len()).filter(|&i| tiers[i] != 0).collect();
-        for (i, r) in rest.iter().zip(rest.par_iter().map(|&i| refine(i)).collect::<Vec<_>>()) {
-            out[*i] = Some(r);
-        }
+        run((0..paths.len()).filter(|&i| tiers[i] != 0).collect(), &mut out);
     }
     let mut out: Vec<Refined> = out
         .into_iter()
@@ -574,7 +634,7 @@ pub fn refine_all(
         let mut s = settings.clone();
         s.time_limit_s -= start.elapsed().as_secs_f64();
         if s.time_limit_s > 0.0 {
-            let r = refine_path(problem, tr, paths[i].0, &out[i].values, model, &s, tight);
+            let r = refine_path(&ctx, paths[i].0, &out[i].values, &s, tight, &|_, _| false);
             if r.feasible && r.objective <= out[i].objective {
                 let prev = &out[i];
                 let status = format!("{}; tightened: {}", prev.status, r.status);

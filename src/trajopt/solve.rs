@@ -381,14 +381,15 @@ fn plan_whole(
         let tiers: Vec<u8> = solved.iter().map(|&i| u8::from(restrictions[i].cost > cutoff)).collect();
         let inputs: Vec<(&[usize], &[Vec<f64>])> =
             solved.iter().map(|&i| (&restrictions[i].vertices[..], &restrictions[i].values[..])).collect();
-        let refined = refine_all(problem, &tr, &inputs, &tiers, &scp);
+        let costs: Vec<f64> = solved.iter().map(|&i| restrictions[i].cost).collect();
+        let refined = refine_all(problem, &tr, &inputs, &tiers, &costs, &scp);
         timing.nonlinear = t3.elapsed().as_secs_f64();
         stats.scp_iterations = refined.iter().map(|r| r.solves).sum();
         best = None;
         let mut best_cost = f64::INFINITY;
         for (&i, rf) in solved.iter().zip(&refined) {
             let c = &mut candidates[i];
-            c.status = if rf.solves == 0 && !rf.feasible {
+            c.status = if rf.status.starts_with("not refined (convex cost") {
                 format!(
                     "not refined (convex cost {:.4} above {:.2} × the best, {:.4})",
                     restrictions[i].cost, scp.candidate_cost_ratio, best_convex
