@@ -172,3 +172,13 @@ fn the_piecewise_mccormick_relaxation_bounds_and_solves() {
     // Within 1 % of Drake + SNOPT (the copies change which paths are rounded).
     assert!(cost <= 24.296 * 1.01, "cost {cost}");
 }
+
+#[test]
+fn the_bundled_ngcs_example_solves_without_the_shared_data() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/problems/2d_ngcs.json");
+    let problem = read_problem_file(&path).expect("bundled example parses");
+    let (r, traj) = solved(&problem);
+    assert!(r.cost.expect("cost") <= 24.296 + 5e-4, "cost {:?}", r.cost);
+    assert!(peak_derivative(&traj, 2) <= 1.0 + 1e-6);
+    assert!((traj.duration() - 12.60).abs() < 0.01, "duration {}", traj.duration());
+}

@@ -138,7 +138,8 @@ fn scene_height(view: &polygon::View) -> u32 {
 
 /// The overall title: status, cost, duration.
 fn title(result: &PlanResult) -> String {
-    let mut t = format!("GCS plan: {}", result.status.as_str());
+    let method = if result.stats.scp_iterations > 0 { "NGCS" } else { "GCS" };
+    let mut t = format!("{method} plan: {}", result.status.as_str());
     if let Some(c) = result.cost {
         t += &format!(", cost {c:.4}");
     }
