@@ -13,4 +13,5 @@ pub mod io;
 pub mod nonlinear;
 pub mod plot;
 pub mod retime;
+pub mod ros;
 pub mod trajopt;

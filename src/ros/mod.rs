@@ -1,0 +1,5 @@
+//! The ROS 2 side: message types with their exact wire layout. (The node, which translates
+//! messages to library calls and back, builds on these.)
+
+pub mod joints;
+pub mod msgs;
