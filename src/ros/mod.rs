@@ -3,3 +3,4 @@
 
 pub mod joints;
 pub mod msgs;
+pub mod request;

@@ -1,0 +1,426 @@
+//! A plan request as a planning problem, and a plan result as a response: the translation
+//! between `gcs_planner_msgs/srv/PlanTrajectory` and the library (no ROS I/O here).
+//!
+//! Goals become a hierarchical problem: a point subgraph for the start, one subgraph per leg
+//! (every region, the robot's velocity and acceleration limits, C^k continuity), connections
+//! through each waypoint (a point or box subspace; zero velocity and acceleration where the
+//! goal says `stop`, C^k continuity otherwise) and a target subgraph for the final goal.
+
+use super::joints::JointLimits;
+use super::msgs::{
+    error_codes as codes, BezierSegment, BezierTrajectory, Duration, Header, JointGoal, JointState,
+    JointTrajectory, JointTrajectoryPoint, PlanTrajectoryRequest, PlanTrajectoryResponse,
+};
+use crate::geometry::{AxisBox, ConvexSet};
+use crate::trajopt::{
+    Bounds, Connection, CostWeights, DerivativeBound, EdgeRule, PlanResult, PlanStatus, Problem,
+    SolverOptions, Subgraph, Trajectory,
+};
+use nalgebra::DVector;
+
+/// Planner defaults of the node (units: s, rad).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerDefaults {
+    /// Bézier order of the segments.
+    pub order: usize,
+    /// Shortest and longest segment, seconds.
+    pub h_min: f64,
+    /// Longest segment, seconds.
+    pub h_max: f64,
+    /// C^k continuity inside legs and through waypoints that do not stop.
+    pub continuity_order: usize,
+    /// Weight of the duration (1/s).
+    pub time_weight: f64,
+    /// Weight of the path length (1/rad).
+    pub path_length_weight: f64,
+    /// Weight of the regularization of the derivative `smoothness_order`.
+    pub smoothness_weight: f64,
+    /// The derivative the smoothness weight regularizes (e.g. 3: jerk).
+    pub smoothness_order: usize,
+    /// Planning budget when the request gives none, seconds.
+    pub time_limit_s: f64,
+    /// Solver options (rounding, relaxation); `nonlinear` is set by the node.
+    pub solver: SolverOptions,
+}
+
+impl Default for PlannerDefaults {
+    fn default() -> Self {
+        Self {
+            order: 5,
+            h_min: 1e-3,
+            h_max: 20.0,
+            continuity_order: 2,
+            time_weight: 1.0,
+            path_length_weight: 1.0,
+            smoothness_weight: 0.0,
+            smoothness_order: 3,
+            time_limit_s: 30.0,
+            solver: SolverOptions { nonlinear: true, ..SolverOptions::default() },
+        }
+    }
+}
+
+/// A request the node answers without planning: the error code and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rejection {
+    /// One of [`codes`].
+    pub code: i32,
+    /// One line: the field, the value, why.
+    pub message: String,
+}
+
+fn reject(code: i32, message: impl Into<String>) -> Rejection {
+    Rejection { code, message: message.into() }
+}
+
+/// For each of the request's vector positions, the robot joint it is (request order given
+/// by `names`, empty = the robot's order).
+fn joint_order(
+    names: &[String],
+    limits: &JointLimits,
+    what: &str,
+    code: i32,
+) -> Result<Vec<usize>, Rejection> {
+    if names.is_empty() {
+        return Ok((0..limits.len()).collect());
+    }
+    if names.len() != limits.len() {
+        return Err(reject(
+            code,
+            format!("{what}: {} joint names for a robot of {} joints", names.len(), limits.len()),
+        ));
+    }
+    let mut seen = vec![false; limits.len()];
+    names
+        .iter()
+        .map(|n| {
+            let i = limits.index(n).ok_or_else(|| reject(code, format!("{what}: unknown joint `{n}`")))?;
+            if std::mem::replace(&mut seen[i], true) {
+                return Err(reject(code, format!("{what}: joint `{n}` given twice")));
+            }
+            Ok(i)
+        })
+        .collect()
+}
+
+/// A vector of the request in robot order.
+fn reorder(values: &[f64], order: &[usize], what: &str, code: i32) -> Result<DVector<f64>, Rejection> {
+    if values.len() != order.len() {
+        return Err(reject(code, format!("{what}: {} values for {} joints", values.len(), order.len())));
+    }
+    if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(reject(code, format!("{what}[{i}] = {v} is not a finite number")));
+    }
+    let mut out = DVector::zeros(order.len());
+    for (k, &i) in order.iter().enumerate() {
+        out[i] = values[k];
+    }
+    Ok(out)
+}
+
+/// The start configuration: the request's `start` if it names joints, else `latest`.
+pub fn start_configuration(
+    req: &PlanTrajectoryRequest,
+    latest: Option<&JointState>,
+    limits: &JointLimits,
+) -> Result<DVector<f64>, Rejection> {
+    let state = if req.start.name.is_empty() {
+        latest.ok_or_else(|| {
+            reject(codes::ROBOT_STATE_STALE, "start: empty and no /joint_states received yet")
+        })?
+    } else {
+        &req.start
+    };
+    // Joint states may carry more joints than the robot's (e.g. a gripper): pick ours.
+    let mut q = DVector::from_element(limits.len(), f64::NAN);
+    if state.position.len() != state.name.len() {
+        return Err(reject(
+            codes::INVALID_ROBOT_STATE,
+            format!("start: {} names but {} positions", state.name.len(), state.position.len()),
+        ));
+    }
+    for (n, &p) in state.name.iter().zip(&state.position) {
+        if let Some(i) = limits.index(n) {
+            if !p.is_finite() {
+                return Err(reject(codes::INVALID_ROBOT_STATE, format!("start: position of `{n}` is {p}")));
+            }
+            q[i] = p;
+        }
+    }
+    if let Some(i) = (0..limits.len()).find(|&i| q[i].is_nan()) {
+        return Err(reject(
+            codes::INVALID_ROBOT_STATE,
+            format!("start: no position for joint `{}`", limits.names[i]),
+        ));
+    }
+    Ok(q)
+}
+
+/// A goal as a convex set in robot order.
+fn goal_set(g: &JointGoal, k: usize, order: &[usize]) -> Result<ConvexSet, Rejection> {
+    let code = codes::INVALID_GOAL_CONSTRAINTS;
+    let what = |f: &str| format!("goals[{k}].{f}");
+    match (g.positions.is_empty(), g.lower.is_empty() && g.upper.is_empty()) {
+        (false, true) => Ok(ConvexSet::Point(reorder(&g.positions, order, &what("positions"), code)?)),
+        (true, false) => {
+            let lb = reorder(&g.lower, order, &what("lower"), code)?;
+            let ub = reorder(&g.upper, order, &what("upper"), code)?;
+            if let Some(i) = (0..lb.len()).find(|&i| lb[i] > ub[i]) {
+                return Err(reject(
+                    code,
+                    format!("{}: lower {} > upper {} at joint {i}", what("box"), lb[i], ub[i]),
+                ));
+            }
+            AxisBox::new(lb, ub)
+                .map(ConvexSet::Box)
+                .map_err(|e| reject(code, format!("{}: {e}", what("box"))))
+        }
+        (false, false) => Err(reject(code, format!("goals[{k}]: both positions and a box given"))),
+        (true, true) => Err(reject(code, format!("goals[{k}]: neither positions nor a box"))),
+    }
+}
+
+/// A scaling factor in (0, 1]; 0 means 1.
+fn scaling(v: f64, what: &str) -> Result<f64, Rejection> {
+    match v {
+        v if v == 0.0 => Ok(1.0),
+        v if v > 0.0 && v <= 1.0 => Ok(v),
+        v => Err(reject(codes::INVALID_GOAL_CONSTRAINTS, format!("{what} = {v} is not in (0, 1]"))),
+    }
+}
+
+/// A weight: negative or NaN-free; negative means `default`.
+fn weight(v: f64, default: f64, what: &str) -> Result<f64, Rejection> {
+    if !v.is_finite() {
+        return Err(reject(codes::INVALID_GOAL_CONSTRAINTS, format!("{what} = {v} is not a finite number")));
+    }
+    Ok(if v < 0.0 { default } else { v })
+}
+
+/// The planning problem of `req` from configuration `start` among `regions`.
+pub fn problem_for_request(
+    req: &PlanTrajectoryRequest,
+    start: &DVector<f64>,
+    limits: &JointLimits,
+    regions: &[ConvexSet],
+    d: &PlannerDefaults,
+) -> Result<Problem, Rejection> {
+    let n = limits.len();
+    if req.goals.is_empty() {
+        return Err(reject(codes::INVALID_GOAL_CONSTRAINTS, "goals: empty"));
+    }
+    let order = joint_order(&req.joint_names, limits, "joint_names", codes::INVALID_GOAL_CONSTRAINTS)?;
+    let goals: Vec<ConvexSet> =
+        req.goals.iter().enumerate().map(|(k, g)| goal_set(g, k, &order)).collect::<Result<_, _>>()?;
+    let inside = |x: &DVector<f64>| regions.iter().any(|r| r.contains(x, 1e-9));
+    if !inside(start) {
+        return Err(reject(codes::START_STATE_INVALID, "start: outside every region of the region graph"));
+    }
+    for (k, g) in goals.iter().enumerate() {
+        if let ConvexSet::Point(p) = g {
+            if !inside(p) {
+                return Err(reject(codes::GOAL_STATE_INVALID, format!("goals[{k}]: outside every region")));
+            }
+        }
+    }
+    let (vs, a_s) = (
+        scaling(req.velocity_scaling, "velocity_scaling")?,
+        scaling(req.acceleration_scaling, "acceleration_scaling")?,
+    );
+    let costs = CostWeights {
+        time: weight(req.time_weight, d.time_weight, "time_weight")?,
+        path_length: weight(req.path_length_weight, d.path_length_weight, "path_length_weight")?,
+        derivative_regularization: {
+            let w = weight(req.smoothness_weight, d.smoothness_weight, "smoothness_weight")?;
+            if w > 0.0 {
+                vec![(d.smoothness_order, w)]
+            } else {
+                Vec::new()
+            }
+        },
+    };
+    let v = DVector::from_iterator(n, limits.velocity.iter().map(|v| v * vs));
+    let acc: Vec<f64> = limits.acceleration.iter().map(|a| a * a_s).collect();
+    let derivative_bounds = if acc.iter().all(|a| a.is_finite()) {
+        vec![DerivativeBound { order: 2, bounds: Bounds::symmetric(DVector::from_vec(acc)), h0: 1.0 }]
+    } else {
+        Vec::new()
+    };
+    let point = |name: String, set: ConvexSet| Subgraph {
+        name,
+        order: 0,
+        h_min: 0.0,
+        h_max: 0.0,
+        regions: vec![set],
+        edges: EdgeRule::Intersecting,
+        costs: CostWeights::default(),
+        velocity_bounds: None,
+        derivative_bounds: Vec::new(),
+        continuity_order: 0,
+    };
+    let mut subgraphs = vec![point("start".into(), ConvexSet::Point(start.clone()))];
+    let mut connections = Vec::new();
+    let last = goals.len() - 1;
+    for (k, g) in goals.iter().enumerate() {
+        subgraphs.push(Subgraph {
+            name: format!("leg{}", k + 1),
+            order: d.order,
+            h_min: d.h_min,
+            h_max: d.h_max,
+            regions: regions.to_vec(),
+            edges: EdgeRule::Intersecting,
+            costs: costs.clone(),
+            velocity_bounds: Some(Bounds::symmetric(v.clone())),
+            derivative_bounds: derivative_bounds.clone(),
+            continuity_order: d.continuity_order,
+        });
+        let leg = subgraphs.len() - 1;
+        let from = if k == 0 { 0 } else { leg - 1 };
+        let stops_before = k == 0 || req.goals[k - 1].stop;
+        let zero = if stops_before { 2 } else { 0 };
+        connections.push(Connection {
+            from,
+            to: leg,
+            zero_derivatives: zero,
+            subspace: if k == 0 { None } else { Some(goals[k - 1].clone()) },
+            velocity_bounds: None,
+            continuity_order: if stops_before || k == 0 { 0 } else { d.continuity_order },
+        });
+        if k == last {
+            subgraphs.push(point("goal".into(), g.clone()));
+            connections.push(Connection {
+                from: leg,
+                to: leg + 1,
+                zero_derivatives: 2,
+                subspace: None,
+                velocity_bounds: None,
+                continuity_order: 0,
+            });
+        }
+    }
+    let target = subgraphs.len() - 1;
+    let time_limit = if req.allowed_planning_time.as_secs_f64() > 0.0 {
+        req.allowed_planning_time.as_secs_f64()
+    } else {
+        d.time_limit_s
+    };
+    Ok(Problem {
+        dimension: n,
+        subgraphs,
+        connections,
+        source: 0,
+        target,
+        obstacles: Vec::new(),
+        min_distance: 0.0,
+        sample_step: None,
+        solver: SolverOptions { time_limit_s: Some(time_limit), ..d.solver.clone() },
+    })
+}
+
+/// Sample times: every `period_s` and every segment boundary (waypoints exactly).
+fn sample_times(traj: &Trajectory, period_s: f64) -> Vec<f64> {
+    let mut ts = traj.sample_times(period_s);
+    ts.extend(traj.segments.iter().map(|s| s.t_start));
+    ts.push(traj.end_time());
+    ts.sort_by(f64::total_cmp);
+    ts.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    ts
+}
+
+/// The sampled trajectory message (positions, velocities, accelerations).
+pub fn joint_trajectory(
+    traj: &Trajectory,
+    names: &[String],
+    period_s: f64,
+    header: Header,
+) -> JointTrajectory {
+    let t0 = traj.start_time();
+    let points = sample_times(traj, period_s)
+        .into_iter()
+        .filter_map(|t| {
+            let vec = |v: DVector<f64>| v.iter().copied().collect::<Vec<f64>>();
+            Some(JointTrajectoryPoint {
+                positions: vec(traj.position(t)?),
+                velocities: vec(traj.velocity(t)?),
+                accelerations: vec(traj.acceleration(t)?),
+                effort: Vec::new(),
+                time_from_start: Duration::from_secs_f64(t - t0),
+            })
+        })
+        .collect();
+    JointTrajectory { header, joint_names: names.to_vec(), points }
+}
+
+/// The exact trajectory message.
+pub fn bezier_trajectory(
+    traj: &Trajectory,
+    problem: &Problem,
+    names: &[String],
+    header: Header,
+) -> BezierTrajectory {
+    let t0 = traj.start_time();
+    let segments = traj
+        .segments
+        .iter()
+        .map(|s| BezierSegment {
+            t_start: Duration::from_secs_f64(s.t_start - t0),
+            duration: Duration::from_secs_f64(s.duration),
+            dimension: s.curve.dim() as u32,
+            control_points: s.curve.control_points.iter().copied().collect(),
+            subgraph: problem.subgraphs.get(s.subgraph).map(|g| g.name.clone()).unwrap_or_default(),
+            region: s.region as u32,
+        })
+        .collect();
+    BezierTrajectory { header, joint_names: names.to_vec(), segments }
+}
+
+/// The response to `req` for `result` (planned from `problem`).
+pub fn response_for_result(
+    req: &PlanTrajectoryRequest,
+    result: &PlanResult,
+    problem: &Problem,
+    names: &[String],
+    period_s: f64,
+    header: Header,
+) -> PlanTrajectoryResponse {
+    let mut r = PlanTrajectoryResponse {
+        request_id: req.request_id.clone(),
+        planning_time: result.timing.total,
+        ..Default::default()
+    };
+    let checked = result.check.as_ref().is_some_and(|c| c.passed);
+    match (&result.trajectory, result.status) {
+        (Some(traj), PlanStatus::Solved) if checked => {
+            r.error_code = codes::SUCCESS;
+            r.message = "solved".into();
+            r.trajectory = joint_trajectory(traj, names, period_s, header.clone());
+            r.bezier = bezier_trajectory(traj, problem, names, header);
+            r.duration = Duration::from_secs_f64(traj.duration());
+            r.cost = result.cost.unwrap_or(f64::NAN);
+            r.region_path = result
+                .path
+                .iter()
+                .map(|&(g, i)| {
+                    format!("{}[{i}]", problem.subgraphs.get(g).map(|s| s.name.as_str()).unwrap_or("?"))
+                })
+                .collect();
+        }
+        (Some(_), PlanStatus::Solved) => {
+            r.error_code = codes::INVALID_MOTION_PLAN;
+            let why = result.check.as_ref().and_then(|c| c.violations.first().cloned()).unwrap_or_default();
+            r.message = format!("the trajectory failed the checker: {why}");
+        }
+        (_, PlanStatus::TimeLimit) => {
+            r.error_code = codes::TIMED_OUT;
+            r.message = result.error.clone().unwrap_or_else(|| "time limit".into());
+        }
+        _ => {
+            r.error_code = codes::PLANNING_FAILED;
+            r.message = result.error.clone().unwrap_or_else(|| result.status.as_str().into());
+        }
+    }
+    r
+}
+
+#[cfg(test)]
+mod tests;
