@@ -3,4 +3,5 @@
 
 pub mod joints;
 pub mod msgs;
+pub mod regions;
 pub mod request;

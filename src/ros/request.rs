@@ -183,7 +183,7 @@ fn goal_set(g: &JointGoal, k: usize, order: &[usize]) -> Result<ConvexSet, Rejec
 /// A scaling factor in (0, 1]; 0 means 1.
 fn scaling(v: f64, what: &str) -> Result<f64, Rejection> {
     match v {
-        v if v == 0.0 => Ok(1.0),
+        0.0 => Ok(1.0),
         v if v > 0.0 && v <= 1.0 => Ok(v),
         v => Err(reject(codes::INVALID_GOAL_CONSTRAINTS, format!("{what} = {v} is not in (0, 1]"))),
     }
