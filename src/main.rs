@@ -55,6 +55,12 @@ enum Command {
         #[arg(long)]
         all: bool,
     },
+    /// Run the ROS 2 node on a configuration (see config/iiwa.yaml) until Ctrl-C.
+    Node {
+        /// The node configuration (YAML).
+        #[arg(long)]
+        config: PathBuf,
+    },
     /// Retime a trajectory's geometric path time-optimally (TOPP-RA) under the problem's
     /// velocity and acceleration bounds, and write the samples as JSON.
     Retime {
@@ -119,6 +125,7 @@ fn main() -> ExitCode {
         }
         Command::Check { trajectory, problem } => cli::check::run(&trajectory, &problem),
         Command::Bench { paths, reps, all } => cli::bench::run(&paths, reps, all),
+        Command::Node { config } => cli::node::run(&config),
         Command::Retime {
             problem,
             trajectory,

@@ -2,5 +2,6 @@
 
 pub mod bench;
 pub mod check;
+pub mod node;
 pub mod plan;
 pub mod retime;

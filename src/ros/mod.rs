@@ -1,7 +1,9 @@
 //! The ROS 2 side: message types with their exact wire layout. (The node, which translates
 //! messages to library calls and back, builds on these.)
 
+pub mod config;
 pub mod joints;
 pub mod msgs;
+pub mod node;
 pub mod regions;
 pub mod request;

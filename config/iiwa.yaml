@@ -1,0 +1,19 @@
+# gcs-planner node: KUKA iiwa 14 among the shelves and bins of the GCS paper (9 IRIS regions).
+node_name: gcs_planner
+robot_description_file: ../urdf/iiwa14.urdf   # used until /robot_description arrives
+regions_file: iiwa_regions.json
+service_mapping: cyclone                      # cyclone (rmw_cyclonedds) | enhanced (rmw_fastrtps) | basic
+trajectory_period_s: 0.01
+joint_states_topic: /joint_states
+robot_description_topic: /robot_description
+planner:
+  order: 5
+  h_min: 0.001
+  h_max: 20.0
+  continuity_order: 2
+  time_weight: 1.0
+  path_length_weight: 1.0
+  smoothness_weight: 0.0
+  time_limit_s: 30.0
+  max_rounded_paths: 5
+  nonlinear: true

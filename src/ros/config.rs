@@ -1,0 +1,250 @@
+//! The node's configuration file (YAML; unknown keys are errors). Relative paths are relative
+//! to the file's directory.
+
+use super::request::PlannerDefaults;
+use crate::trajopt::SolverOptions;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Which request/reply framing of ROS 2 services to speak (ros2-client's service mappings).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Mapping {
+    /// rmw_cyclonedds (the default).
+    #[default]
+    Cyclone,
+    /// rmw_fastrtps.
+    Enhanced,
+    /// RTI Connext basic.
+    Basic,
+}
+
+/// Planner settings of the file (every key optional; defaults of [`PlannerDefaults`]).
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerFile {
+    order: Option<usize>,
+    h_min: Option<f64>,
+    h_max: Option<f64>,
+    continuity_order: Option<usize>,
+    time_weight: Option<f64>,
+    path_length_weight: Option<f64>,
+    smoothness_weight: Option<f64>,
+    smoothness_order: Option<usize>,
+    time_limit_s: Option<f64>,
+    max_rounded_paths: Option<usize>,
+    nonlinear: Option<bool>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    #[serde(default = "default_node_name")]
+    node_name: String,
+    #[serde(default)]
+    robot_description_file: Option<PathBuf>,
+    regions_file: PathBuf,
+    #[serde(default)]
+    service_mapping: Mapping,
+    #[serde(default = "default_period")]
+    trajectory_period_s: f64,
+    #[serde(default = "default_joint_states")]
+    joint_states_topic: String,
+    #[serde(default = "default_robot_description")]
+    robot_description_topic: String,
+    #[serde(default)]
+    planner: PlannerFile,
+}
+
+fn default_node_name() -> String {
+    "gcs_planner".into()
+}
+fn default_period() -> f64 {
+    0.01
+}
+fn default_joint_states() -> String {
+    "/joint_states".into()
+}
+fn default_robot_description() -> String {
+    "/robot_description".into()
+}
+
+/// The validated configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NodeConfig {
+    /// Node name; its services and topics are `/<node_name>/plan`, `…/trajectory`, `…/status`.
+    pub node_name: String,
+    /// URDF to use until (or instead of) `/robot_description`.
+    pub robot_description_file: Option<PathBuf>,
+    /// The region file (see [`super::regions`]).
+    pub regions_file: PathBuf,
+    /// Service framing.
+    pub service_mapping: Mapping,
+    /// Sampling period of published trajectories, seconds.
+    pub trajectory_period_s: f64,
+    /// Joint states topic.
+    pub joint_states_topic: String,
+    /// Robot description topic.
+    pub robot_description_topic: String,
+    /// Planner defaults.
+    pub planner: PlannerDefaults,
+}
+
+/// Why a configuration is refused.
+#[derive(Debug, Error)]
+pub enum ConfigError {
+    /// Unreadable file.
+    #[error("{path}: {why}")]
+    Read {
+        /// File.
+        path: String,
+        /// Why.
+        why: String,
+    },
+    /// A bad value.
+    #[error("{path}: {field}: {why}")]
+    Invalid {
+        /// File.
+        path: String,
+        /// The key.
+        field: String,
+        /// Why.
+        why: String,
+    },
+}
+
+fn topic_ok(t: &str) -> bool {
+    t.starts_with('/')
+        && t.len() > 1
+        && t[1..].split('/').all(|p| {
+            !p.is_empty()
+                && p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+                && p.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
+        })
+}
+
+/// Reads and validates the configuration at `path`.
+pub fn read_config(path: &Path) -> Result<NodeConfig, ConfigError> {
+    let p = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ConfigError::Read { path: p.clone(), why: e.to_string() })?;
+    let de = serde_yaml_ng::Deserializer::from_str(&text);
+    let f: File = serde_path_to_error::deserialize(de).map_err(|e| ConfigError::Invalid {
+        path: p.clone(),
+        field: e.path().to_string(),
+        why: e.inner().to_string(),
+    })?;
+    let bad = |field: &str, why: String| ConfigError::Invalid { path: p.clone(), field: field.into(), why };
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let resolve = |q: &Path| if q.is_absolute() { q.to_path_buf() } else { dir.join(q) };
+    if !topic_ok(&format!("/{}", f.node_name)) || f.node_name.contains('/') {
+        return Err(bad("node_name", format!("`{}` is not a ROS 2 node name", f.node_name)));
+    }
+    for (k, t) in [
+        ("joint_states_topic", &f.joint_states_topic),
+        ("robot_description_topic", &f.robot_description_topic),
+    ] {
+        if !topic_ok(t) {
+            return Err(bad(k, format!("`{t}` is not an absolute ROS 2 topic name")));
+        }
+    }
+    if !(f.trajectory_period_s.is_finite() && f.trajectory_period_s > 0.0) {
+        return Err(bad("trajectory_period_s", format!("{} must be > 0", f.trajectory_period_s)));
+    }
+    let d = PlannerDefaults::default();
+    let pf = &f.planner;
+    let pos = |k: &str, v: Option<f64>, def: f64| match v {
+        Some(x) if !(x.is_finite() && x > 0.0) => {
+            Err(bad(&format!("planner.{k}"), format!("{x} must be > 0")))
+        }
+        Some(x) => Ok(x),
+        None => Ok(def),
+    };
+    let nonneg = |k: &str, v: Option<f64>, def: f64| match v {
+        Some(x) if !(x.is_finite() && x >= 0.0) => {
+            Err(bad(&format!("planner.{k}"), format!("{x} must be ≥ 0")))
+        }
+        Some(x) => Ok(x),
+        None => Ok(def),
+    };
+    let planner = PlannerDefaults {
+        order: pf.order.unwrap_or(d.order),
+        h_min: pos("h_min", pf.h_min, d.h_min)?,
+        h_max: pos("h_max", pf.h_max, d.h_max)?,
+        continuity_order: pf.continuity_order.unwrap_or(d.continuity_order),
+        time_weight: nonneg("time_weight", pf.time_weight, d.time_weight)?,
+        path_length_weight: nonneg("path_length_weight", pf.path_length_weight, d.path_length_weight)?,
+        smoothness_weight: nonneg("smoothness_weight", pf.smoothness_weight, d.smoothness_weight)?,
+        smoothness_order: pf.smoothness_order.unwrap_or(d.smoothness_order),
+        time_limit_s: pos("time_limit_s", pf.time_limit_s, d.time_limit_s)?,
+        solver: SolverOptions {
+            nonlinear: pf.nonlinear.unwrap_or(true),
+            max_rounded_paths: pf.max_rounded_paths.unwrap_or(d.solver.max_rounded_paths),
+            ..d.solver.clone()
+        },
+    };
+    if planner.order < 1 || planner.order > 12 {
+        return Err(bad("planner.order", format!("{} is not in 1..=12", planner.order)));
+    }
+    if planner.h_min >= planner.h_max {
+        return Err(bad("planner.h_min", format!("{} is not below h_max {}", planner.h_min, planner.h_max)));
+    }
+    if planner.continuity_order >= planner.order {
+        return Err(bad(
+            "planner.continuity_order",
+            format!("{} must be below the order", planner.continuity_order),
+        ));
+    }
+    Ok(NodeConfig {
+        node_name: f.node_name,
+        robot_description_file: f.robot_description_file.as_deref().map(resolve),
+        regions_file: resolve(&f.regions_file),
+        service_mapping: f.service_mapping,
+        trajectory_period_s: f.trajectory_period_s,
+        joint_states_topic: f.joint_states_topic,
+        robot_description_topic: f.robot_description_topic,
+        planner,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_bundled_config_reads_and_points_at_bundled_files() {
+        let c =
+            read_config(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/config/iiwa.yaml"))).expect("config");
+        assert_eq!(c.node_name, "gcs_planner");
+        assert!(c.regions_file.exists(), "{}", c.regions_file.display());
+        assert!(c.robot_description_file.as_ref().is_some_and(|p| p.exists()));
+        assert_eq!(c.service_mapping, Mapping::Cyclone);
+    }
+
+    #[test]
+    fn bad_configs_name_the_key() {
+        let dir = std::env::temp_dir().join(format!("gcs-config-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let try_one = |text: &str| {
+            let p = dir.join("c.yaml");
+            std::fs::write(&p, text).expect("write");
+            read_config(&p).map(|_| ()).map_err(|e| e.to_string())
+        };
+        assert!(try_one("regions_file: r.json\n").is_ok());
+        assert!(try_one("regions_file: r.json\nbogus: 1\n").unwrap_err().contains("bogus"));
+        assert!(try_one("regions_file: r.json\ntrajectory_period_s: 0\n")
+            .unwrap_err()
+            .contains("trajectory_period_s"));
+        assert!(try_one("regions_file: r.json\nplanner: {h_min: -1}\n")
+            .unwrap_err()
+            .contains("planner.h_min"));
+        assert!(try_one("regions_file: r.json\nservice_mapping: zenoh\n")
+            .unwrap_err()
+            .contains("service_mapping"));
+        assert!(try_one("regions_file: r.json\njoint_states_topic: joint states\n")
+            .unwrap_err()
+            .contains("joint_states_topic"));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
