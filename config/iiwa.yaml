@@ -4,6 +4,7 @@ robot_description_file: ../urdf/iiwa14.urdf   # used until /robot_description ar
 regions_file: iiwa_regions.json
 service_mapping: cyclone                      # cyclone (rmw_cyclonedds) | enhanced (rmw_fastrtps) | basic
 trajectory_period_s: 0.01
+trajectory_max_points: 200                    # messages stay < 64 KiB (RustDDS -> Cyclone limit, measured)
 joint_states_topic: /joint_states
 robot_description_topic: /robot_description
 planner:

@@ -49,6 +49,8 @@ struct File {
     service_mapping: Mapping,
     #[serde(default = "default_period")]
     trajectory_period_s: f64,
+    #[serde(default = "default_max_points")]
+    trajectory_max_points: usize,
     #[serde(default = "default_joint_states")]
     joint_states_topic: String,
     #[serde(default = "default_robot_description")]
@@ -62,6 +64,9 @@ fn default_node_name() -> String {
 }
 fn default_period() -> f64 {
     0.01
+}
+fn default_max_points() -> usize {
+    200
 }
 fn default_joint_states() -> String {
     "/joint_states".into()
@@ -83,6 +88,10 @@ pub struct NodeConfig {
     pub service_mapping: Mapping,
     /// Sampling period of published trajectories, seconds.
     pub trajectory_period_s: f64,
+    /// Most samples per trajectory message (the period grows for long trajectories; default
+    /// 200). Measured: Cyclone DDS 11 rejects RustDDS 0.15's samples of ≥ 64 KiB as malformed
+    /// packets, and 200 points of 7 joints with the exact trajectory stay near 45 KiB.
+    pub trajectory_max_points: usize,
     /// Joint states topic.
     pub joint_states_topic: String,
     /// Robot description topic.
@@ -149,6 +158,9 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, ConfigError> {
             return Err(bad(k, format!("`{t}` is not an absolute ROS 2 topic name")));
         }
     }
+    if !(2..=100_000).contains(&f.trajectory_max_points) {
+        return Err(bad("trajectory_max_points", format!("{} is not in 2..=100000", f.trajectory_max_points)));
+    }
     if !(f.trajectory_period_s.is_finite() && f.trajectory_period_s > 0.0) {
         return Err(bad("trajectory_period_s", format!("{} must be > 0", f.trajectory_period_s)));
     }
@@ -202,6 +214,7 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, ConfigError> {
         regions_file: resolve(&f.regions_file),
         service_mapping: f.service_mapping,
         trajectory_period_s: f.trajectory_period_s,
+        trajectory_max_points: f.trajectory_max_points,
         joint_states_topic: f.joint_states_topic,
         robot_description_topic: f.robot_description_topic,
         planner,

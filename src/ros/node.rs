@@ -235,9 +235,12 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                             }
                         }
                         Ok((problem, names)) => {
-                            let period = cfg.trajectory_period_s;
+                            let (period, max_points) = (cfg.trajectory_period_s, cfg.trajectory_max_points);
                             let job = tokio::task::spawn_blocking(move || {
                                 let result = plan(&problem, &PlannerSettings::default());
+                                // Keep messages under 64 KiB (see `trajectory_max_points`).
+                                let duration = result.trajectory.as_ref().map_or(0.0, |t| t.duration());
+                                let period = period.max(duration / max_points as f64);
                                 let resp = response_for_result(&req, &result, &problem, &names, period, Header::default());
                                 (id, resp)
                             });
