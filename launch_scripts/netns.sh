@@ -6,7 +6,7 @@
 #   - exports CYCLONEDDS_URI pinning Cyclone DDS to lo (unless GCS_NETNS_KEEP_CYCLONEDDS_URI=1
 #     and CYCLONEDDS_URI is already set), and ROS_DOMAIN_ID (default 0) if unset;
 #   - exec "$@".
-# Usage: launch_scripts/netns.sh CMD [ARGS...]
+# Usage: launch_scripts/netns.sh CMD [ARGS...]   (GCS_NETNS=name: a shared, named namespace)
 # Every process that starts a DDS participant (tests, demo, benchmarks, CI) must run through this.
 set -euo pipefail
 
@@ -33,6 +33,16 @@ in_private_netns() {
     # A different netns than pid 1's: private only if nothing but lo is in it.
     [ "$(list_ifaces)" = "lo" ]
 }
+
+# A named namespace (GCS_NETNS=name) is shared: a node started in it can be reached by a client
+# started later in the same one (launch_scripts/run_node.sh and demo.sh use "gcs_planner").
+if [ -n "${GCS_NETNS:-}" ] && ! in_private_netns; then
+    command -v ip >/dev/null 2>&1 || die "ip (iproute2) not found"
+    if ! ip netns list 2>/dev/null | awk '{print $1}' | grep -qx "${GCS_NETNS}"; then
+        ip netns add "${GCS_NETNS}" 2>/dev/null || die "cannot create the network namespace ${GCS_NETNS} (needs root)"
+    fi
+    exec ip netns exec "${GCS_NETNS}" bash -c 'export GCS_NETNS_CONFINED=$$; exec "$@"' netns.sh "${self}" "$@"
+fi
 
 if ! in_private_netns; then
     command -v unshare >/dev/null 2>&1 || die "unshare (util-linux) not found; cannot confine DDS to loopback"

@@ -48,7 +48,7 @@ fn the_node_serves_plans_to_an_independent_dds_client() {
     let node = env!("CARGO_BIN_EXE_gcs-planner");
     let (ok, text) = confined(&python, &["tests/interop/run_interop.py", "--node", node]);
     eprintln!("{text}");
-    assert!(ok && text.contains(" passed, 0 failed"), "interop test failed:\n{text}");
+    assert!(ok && text.contains(" passed, 0 failed"), "interop test failed (ok = {ok}):\n{text}");
 }
 
 #[test]

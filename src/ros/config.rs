@@ -159,7 +159,10 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, ConfigError> {
         }
     }
     if !(2..=100_000).contains(&f.trajectory_max_points) {
-        return Err(bad("trajectory_max_points", format!("{} is not in 2..=100000", f.trajectory_max_points)));
+        return Err(bad(
+            "trajectory_max_points",
+            format!("{} is not in 2..=100000", f.trajectory_max_points),
+        ));
     }
     if !(f.trajectory_period_s.is_finite() && f.trajectory_period_s > 0.0) {
         return Err(bad("trajectory_period_s", format!("{} must be > 0", f.trajectory_period_s)));
