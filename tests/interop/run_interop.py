@@ -125,6 +125,9 @@ def main():
         except subprocess.TimeoutExpired:
             node.kill()
         log.close()
+        text = open(os.path.join(tmp, "node.log")).read()
+        check("the node logged the wrong-CDR requests as unreadable", text.count("unreadable request") >= 3,
+              "%d logged" % text.count("unreadable request"))
         failed = [n for n, ok in results if not ok]
         if failed:
             print("--- node log ---")
