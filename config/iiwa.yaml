@@ -17,4 +17,5 @@ planner:
   smoothness_weight: 0.0
   time_limit_s: 30.0
   max_rounded_paths: 5
+  local_search: 2                              # rounds around the best rounded path (non-stop tours: 24.69 -> 21.73)
   nonlinear: true

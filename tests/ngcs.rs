@@ -182,3 +182,25 @@ fn the_bundled_ngcs_example_solves_without_the_shared_data() {
     assert!(peak_derivative(&traj, 2) <= 1.0 + 1e-6);
     assert!((traj.duration() - 12.60).abs() < 0.01, "duration {}", traj.duration());
 }
+
+#[test]
+fn refinement_results_do_not_depend_on_thread_timing() {
+    // Candidates are abandoned only against earlier waves, so repeated runs, here with other
+    // work competing for the threads, give the same trajectory.
+    let Some(problem) = shared("2d_multi.json") else { return };
+    let busy = std::thread::spawn(|| {
+        let t = std::time::Instant::now();
+        let mut x = 0u64;
+        while t.elapsed().as_secs_f64() < 1.0 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+        }
+        x
+    });
+    let a = plan(&problem, &PlannerSettings::default());
+    let b = plan(&problem, &PlannerSettings::default());
+    let _ = busy.join();
+    assert_eq!(a.cost, b.cost);
+    assert_eq!(a.path, b.path);
+    let status = |r: &PlanResult| r.candidates.iter().map(|c| (c.cost, c.status.clone())).collect::<Vec<_>>();
+    assert_eq!(status(&a), status(&b));
+}

@@ -34,6 +34,7 @@ pub struct PlannerFile {
     smoothness_order: Option<usize>,
     time_limit_s: Option<f64>,
     max_rounded_paths: Option<usize>,
+    local_search: Option<usize>,
     nonlinear: Option<bool>,
 }
 
@@ -196,6 +197,7 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, ConfigError> {
         solver: SolverOptions {
             nonlinear: pf.nonlinear.unwrap_or(true),
             max_rounded_paths: pf.max_rounded_paths.unwrap_or(d.solver.max_rounded_paths),
+            local_search: pf.local_search.unwrap_or(d.solver.local_search),
             ..d.solver.clone()
         },
     };

@@ -55,7 +55,10 @@ impl Default for PlannerDefaults {
             smoothness_weight: 0.0,
             smoothness_order: 3,
             time_limit_s: 30.0,
-            solver: SolverOptions { nonlinear: true, ..SolverOptions::default() },
+            // Two rounds of local search: on the iiwa tour passing its waypoints without
+            // stopping (one graph of 45 regions) the cost goes from 24.69 to 21.73 for 2.8 → 3.7 s;
+            // the tour that stops at each waypoint (five small stages) is unchanged (0.86 s).
+            solver: SolverOptions { nonlinear: true, local_search: 2, ..SolverOptions::default() },
         }
     }
 }

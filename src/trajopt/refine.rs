@@ -321,9 +321,9 @@ pub struct RefineSettings {
     /// refined path came from a convex cost at most 17 % above the best (uav_ngcs).
     pub candidate_cost_ratio: f64,
     /// A candidate's SCP stops once it is nearly feasible (violation ≤ 1e-2) with an objective
-    /// more than this fraction above the best candidate refined so far (default 0.02;
-    /// infinity: never). Candidates run best convex cost first, so the likely winners finish
-    /// early; nearly feasible iterates cost less than the feasible point they lead to.
+    /// more than this fraction above the best candidate of the earlier waves ([`WAVE`];
+    /// default 0.02; infinity: never). Candidates run best convex cost first, so the likely
+    /// winners come first; nearly feasible iterates cost less than the point they lead to.
     pub abandon_margin: f64,
 }
 
@@ -459,6 +459,9 @@ fn violations(prog: &mut PathProgram, x: &[f64]) -> (f64, f64) {
     (worst(RowKind::Eq), worst(RowKind::Le).max(lazy))
 }
 
+/// Candidates refined together; later waves may be abandoned against earlier ones' costs.
+pub const WAVE: usize = 2;
+
 /// What every refinement of one problem shares: the problem, its graph, the distance model.
 #[derive(Clone, Copy)]
 pub struct RefineContext<'a> {
@@ -571,48 +574,34 @@ pub fn refine_all(
     costs: &[f64],
     settings: &RefineSettings,
 ) -> Vec<Refined> {
-    use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
-    use std::sync::Mutex;
     let start = std::time::Instant::now();
     let obstacles = (!problem.obstacles.is_empty()).then(|| PointObstacles::new(&problem.obstacles));
     let model = obstacles.as_ref().map(|m| m as &dyn DistanceModel);
     let ctx = RefineContext { problem, tr, model };
     // One deadline for all candidates: later ones get what is left of the budget. Workers
     // take candidates in order of convex cost and share the best refined cost.
-    let best_bits = AtomicU64::new(f64::INFINITY.to_bits());
+    // Candidates run in waves of `WAVE`, cheapest convex cost first; a candidate may be
+    // abandoned against the best cost of the *earlier* waves only, so the result does not
+    // depend on thread timing (nor on the number of threads).
     let margin = settings.abandon_margin;
-    let abandon = |objective: f64, violation: f64| {
-        violation <= 1e-2 && objective > f64::from_bits(best_bits.load(Ordering::Relaxed)) * (1.0 + margin)
-    };
-    let refine = |i: usize| {
+    let refine = |i: usize, best: f64| {
         let mut s = settings.clone();
         s.time_limit_s = settings.time_limit_s - start.elapsed().as_secs_f64();
-        let r = refine_path(&ctx, paths[i].0, paths[i].1, &s, &settings.scp, &abandon);
-        if r.feasible {
-            let _ = best_bits.fetch_update(Ordering::Relaxed, Ordering::Relaxed, |b| {
-                (r.objective < f64::from_bits(b)).then_some(r.objective.to_bits())
-            });
-        }
-        r
+        let abandon = |objective: f64, violation: f64| violation <= 1e-2 && objective > best * (1.0 + margin);
+        refine_path(&ctx, paths[i].0, paths[i].1, &s, &settings.scp, &abandon)
     };
     let run = |mut ids: Vec<usize>, out: &mut Vec<Option<Refined>>| {
-        ids.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]));
-        let next = AtomicUsize::new(0);
-        let slots: Vec<Mutex<Option<Refined>>> = (0..paths.len()).map(|_| Mutex::new(None)).collect();
-        rayon::scope(|sc| {
-            for _ in 0..rayon::current_num_threads().clamp(1, ids.len().max(1)) {
-                sc.spawn(|_| loop {
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&i) = ids.get(k) else { break };
-                    let r = refine(i);
-                    if let Ok(mut slot) = slots[i].lock() {
-                        *slot = Some(r);
-                    }
-                });
-            }
-        });
-        for (i, slot) in slots.into_iter().enumerate() {
-            if let Some(r) = slot.into_inner().ok().flatten() {
+        use rayon::prelude::*;
+        ids.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]).then(a.cmp(&b)));
+        for wave in ids.chunks(WAVE) {
+            let best = out
+                .iter()
+                .flatten()
+                .filter(|r| r.feasible)
+                .map(|r| r.objective)
+                .fold(f64::INFINITY, f64::min);
+            let done: Vec<Refined> = wave.par_iter().map(|&i| refine(i, best)).collect();
+            for (&i, r) in wave.iter().zip(done) {
                 out[i] = Some(r);
             }
         }
