@@ -63,34 +63,7 @@ enum Command {
     },
     /// Retime a trajectory's geometric path time-optimally (TOPP-RA) under the problem's
     /// velocity and acceleration bounds, and write the samples as JSON.
-    Retime {
-        /// The problem the trajectory was planned for (bounds: each segment's subgraph's
-        /// velocity_bounds and order-2 derivative_bounds).
-        problem: PathBuf,
-        /// The trajectory file written by `plan`.
-        trajectory: PathBuf,
-        /// Where to write the retimed trajectory (JSON).
-        #[arg(long)]
-        out: PathBuf,
-        /// Grid intervals on the path (default: 100 per segment).
-        #[arg(long, value_name = "N")]
-        grid: Option<usize>,
-        /// Use |q̇_j| ≤ V for every joint instead of the problem's velocity bounds.
-        #[arg(long, value_name = "V", allow_negative_numbers = true)]
-        max_velocity: Option<f64>,
-        /// Use |q̈_j| ≤ A for every joint instead of the problem's acceleration bounds.
-        #[arg(long, value_name = "A", allow_negative_numbers = true)]
-        max_acceleration: Option<f64>,
-        /// Junctions: `continuous` (q̇ continuous, stop at corners) or `pointwise` (as toppra).
-        #[arg(long, default_value = "continuous")]
-        junctions: String,
-        /// Discretization: `collocation` or `interpolation`.
-        #[arg(long, default_value = "collocation")]
-        scheme: String,
-        /// Number of uniform time samples written.
-        #[arg(long, default_value_t = 201)]
-        samples: usize,
-    },
+    Retime(cli::retime::RetimeArgs),
 }
 
 fn main() -> ExitCode {
@@ -126,27 +99,7 @@ fn main() -> ExitCode {
         Command::Check { trajectory, problem } => cli::check::run(&trajectory, &problem),
         Command::Bench { paths, reps, all } => cli::bench::run(&paths, reps, all),
         Command::Node { config } => cli::node::run(&config),
-        Command::Retime {
-            problem,
-            trajectory,
-            out,
-            grid,
-            max_velocity,
-            max_acceleration,
-            junctions,
-            scheme,
-            samples,
-        } => cli::retime::run(&cli::retime::RetimeArgs {
-            problem,
-            trajectory,
-            out,
-            grid,
-            max_velocity,
-            max_acceleration,
-            junctions,
-            scheme,
-            samples,
-        }),
+        Command::Retime(args) => cli::retime::run(&args),
     };
     ExitCode::from(code)
 }

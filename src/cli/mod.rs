@@ -5,3 +5,12 @@ pub mod check;
 pub mod node;
 pub mod plan;
 pub mod retime;
+
+/// The one-line message of a problem or trajectory file error: read errors name the file
+/// themselves, the others get it in front.
+pub fn file_error(path: &std::path::Path, e: &gcs_planner::io::ProblemError) -> String {
+    match e {
+        gcs_planner::io::ProblemError::Read { .. } => e.to_string(),
+        _ => format!("{}: {e}", path.display()),
+    }
+}

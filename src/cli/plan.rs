@@ -52,12 +52,8 @@ pub fn run(a: &PlanArgs) -> u8 {
     }
     let problem = match read_problem_file(&a.problem) {
         Ok(p) => p,
-        Err(e @ gcs_planner::io::ProblemError::Read { .. }) => {
-            eprintln!("{e}");
-            return EXIT_BAD_INPUT;
-        }
         Err(e) => {
-            eprintln!("{}: {e}", a.problem.display());
+            eprintln!("{}", super::file_error(&a.problem, &e));
             return EXIT_BAD_INPUT;
         }
     };

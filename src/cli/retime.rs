@@ -23,15 +23,33 @@ const EXIT_BAD_INPUT: u8 = 2;
 const EXIT_OUTPUT: u8 = 3;
 
 /// Arguments of `retime`.
+#[derive(Debug, clap::Args)]
 pub struct RetimeArgs {
+    /// The problem the trajectory was planned for (bounds: each segment's subgraph's
+    /// velocity_bounds and order-2 derivative_bounds).
     pub problem: PathBuf,
+    /// The trajectory file written by `plan`.
     pub trajectory: PathBuf,
+    /// Where to write the retimed trajectory (JSON).
+    #[arg(long)]
     pub out: PathBuf,
+    /// Grid intervals on the path (default: 100 per segment).
+    #[arg(long, value_name = "N")]
     pub grid: Option<usize>,
+    /// Use |q̇_j| ≤ V for every joint instead of the problem's velocity bounds.
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
     pub max_velocity: Option<f64>,
+    /// Use |q̈_j| ≤ A for every joint instead of the problem's acceleration bounds.
+    #[arg(long, value_name = "A", allow_negative_numbers = true)]
     pub max_acceleration: Option<f64>,
+    /// Junctions: `continuous` (q̇ continuous, stop at corners) or `pointwise` (as toppra).
+    #[arg(long, default_value = "continuous")]
     pub junctions: String,
+    /// Discretization: `collocation` or `interpolation`.
+    #[arg(long, default_value = "collocation")]
     pub scheme: String,
+    /// Number of uniform time samples written.
+    #[arg(long, default_value_t = 201)]
     pub samples: usize,
 }
 
@@ -76,23 +94,15 @@ pub fn run(a: &RetimeArgs) -> u8 {
     }
     let problem = match read_problem_file(&a.problem) {
         Ok(p) => p,
-        Err(e @ gcs_planner::io::ProblemError::Read { .. }) => {
-            eprintln!("{e}");
-            return EXIT_BAD_INPUT;
-        }
         Err(e) => {
-            eprintln!("{}: {e}", a.problem.display());
+            eprintln!("{}", super::file_error(&a.problem, &e));
             return EXIT_BAD_INPUT;
         }
     };
     let traj = match read_trajectory_file(&a.trajectory, &problem) {
         Ok(t) => t,
-        Err(e @ gcs_planner::io::ProblemError::Read { .. }) => {
-            eprintln!("{e}");
-            return EXIT_BAD_INPUT;
-        }
         Err(e) => {
-            eprintln!("{}: {e}", a.trajectory.display());
+            eprintln!("{}", super::file_error(&a.trajectory, &e));
             return EXIT_BAD_INPUT;
         }
     };

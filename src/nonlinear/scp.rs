@@ -36,6 +36,28 @@ impl LinearizedRow {
     pub fn violation(&self) -> f64 {
         violation(self.kind, self.value)
     }
+
+    /// The constant `k` of the linearization at `x̄`: `lin(x) = ∇g·x + k`.
+    fn constant(&self, x: &[f64]) -> f64 {
+        self.value - self.grad.iter().map(|&(j, c)| c * x[j]).sum::<f64>()
+    }
+
+    /// Adds the linearization at `x̄` as a hard row of `prog` over variables `first + j`:
+    /// `lin(x) = 0` or `lin(x) ≤ 0` (`terms` is scratch space).
+    pub fn add_hard(&self, prog: &mut ConicProgram, x: &[f64], first: Var, terms: &mut Vec<(Var, f64)>) {
+        let k = self.constant(x);
+        terms.clear();
+        match self.kind {
+            RowKind::Eq => {
+                terms.extend(self.grad.iter().map(|&(j, c)| (first + j, c)));
+                prog.add_eq(terms, k);
+            }
+            RowKind::Le => {
+                terms.extend(self.grad.iter().map(|&(j, c)| (first + j, -c)));
+                prog.add_ge0(terms, -k);
+            }
+        }
+    }
 }
 
 fn violation(kind: RowKind, v: f64) -> f64 {
@@ -227,14 +249,13 @@ fn solve_model(
     p.emit_convex(&mut prog, first);
     let mut terms = Vec::new();
     for r in &ev.rows {
-        // lin(x) = g + ∇g·(x − x̄); rows t − lin ≥ 0 (and t + lin ≥ 0 for equalities).
-        let k = r.value - r.grad.iter().map(|&(j, c)| c * x[j]).sum::<f64>();
-        terms.clear();
         if r.conservative && r.kind == RowKind::Le && r.value <= 0.0 {
-            terms.extend(r.grad.iter().map(|&(j, c)| (first + j, -c)));
-            prog.add_ge0(&terms, -k);
+            r.add_hard(&mut prog, x, first, &mut terms);
             continue;
         }
+        // lin(x) = g + ∇g·(x − x̄); rows t − lin ≥ 0 (and t + lin ≥ 0 for equalities).
+        let k = r.constant(x);
+        terms.clear();
         let t = prog.add_vars(1);
         terms.push((t, 1.0));
         terms.extend(r.grad.iter().map(|&(j, c)| (first + j, -c)));

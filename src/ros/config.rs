@@ -1,11 +1,11 @@
 //! The node's configuration file (YAML; unknown keys are errors). Relative paths are relative
 //! to the file's directory.
 
+use super::files::{read_yaml, FileError};
 use super::request::PlannerDefaults;
 use crate::trajopt::SolverOptions;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
-use thiserror::Error;
 
 /// Which request/reply framing of ROS 2 services to speak (ros2-client's service mappings).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
@@ -101,29 +101,6 @@ pub struct NodeConfig {
     pub planner: PlannerDefaults,
 }
 
-/// Why a configuration is refused.
-#[derive(Debug, Error)]
-pub enum ConfigError {
-    /// Unreadable file.
-    #[error("{path}: {why}")]
-    Read {
-        /// File.
-        path: String,
-        /// Why.
-        why: String,
-    },
-    /// A bad value.
-    #[error("{path}: {field}: {why}")]
-    Invalid {
-        /// File.
-        path: String,
-        /// The key.
-        field: String,
-        /// Why.
-        why: String,
-    },
-}
-
 fn topic_ok(t: &str) -> bool {
     t.starts_with('/')
         && t.len() > 1
@@ -135,17 +112,9 @@ fn topic_ok(t: &str) -> bool {
 }
 
 /// Reads and validates the configuration at `path`.
-pub fn read_config(path: &Path) -> Result<NodeConfig, ConfigError> {
-    let p = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ConfigError::Read { path: p.clone(), why: e.to_string() })?;
-    let de = serde_yaml_ng::Deserializer::from_str(&text);
-    let f: File = serde_path_to_error::deserialize(de).map_err(|e| ConfigError::Invalid {
-        path: p.clone(),
-        field: e.path().to_string(),
-        why: e.inner().to_string(),
-    })?;
-    let bad = |field: &str, why: String| ConfigError::Invalid { path: p.clone(), field: field.into(), why };
+pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
+    let f: File = read_yaml(path)?;
+    let bad = |field: &str, why: String| FileError::invalid(path, field, why);
     let dir = path.parent().unwrap_or(Path::new("."));
     let resolve = |q: &Path| if q.is_absolute() { q.to_path_buf() } else { dir.join(q) };
     if !topic_ok(&format!("/{}", f.node_name)) || f.node_name.contains('/') {

@@ -2,6 +2,7 @@
 //! messages to library calls and back, builds on these.)
 
 pub mod config;
+pub mod files;
 pub mod joints;
 pub mod msgs;
 pub mod node;

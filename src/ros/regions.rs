@@ -1,11 +1,11 @@
 //! Region files the node loads: named H-polytopes `{q : A q ≤ b}` in a joint order
 //! (the format of `config/iiwa_regions.json`).
 
+use super::files::{read_json, FileError};
 use crate::geometry::{ConvexSet, HPolytope};
 use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
 use std::path::Path;
-use thiserror::Error;
 
 /// Named convex regions in the joint space of `joint_order` (rad or m).
 #[derive(Debug, Clone, PartialEq)]
@@ -16,29 +16,6 @@ pub struct RegionSet {
     pub names: Vec<String>,
     /// The regions.
     pub regions: Vec<ConvexSet>,
-}
-
-/// Why a region file cannot be used.
-#[derive(Debug, Error)]
-pub enum RegionFileError {
-    /// Unreadable.
-    #[error("{path}: {why}")]
-    Read {
-        /// File.
-        path: String,
-        /// Why.
-        why: String,
-    },
-    /// Readable but invalid.
-    #[error("{path}: {field}: {why}")]
-    Invalid {
-        /// File.
-        path: String,
-        /// JSON path of the bad field.
-        field: String,
-        /// Why.
-        why: String,
-    },
 }
 
 #[derive(Deserialize)]
@@ -54,6 +31,7 @@ struct FileRegion {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
+#[allow(dead_code)] // provenance keys: accepted (unknown keys are not), not used
 struct File {
     #[serde(default)]
     source: Option<String>,
@@ -68,18 +46,9 @@ struct File {
 
 /// Reads and validates a region file: dimensions agree, every number is finite, every
 /// region is a non-empty bounded polytope.
-pub fn read_region_file(path: &Path) -> Result<RegionSet, RegionFileError> {
-    let p = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| RegionFileError::Read { path: p.clone(), why: e.to_string() })?;
-    let de = &mut serde_json::Deserializer::from_str(&text);
-    let f: File = serde_path_to_error::deserialize(de).map_err(|e| RegionFileError::Invalid {
-        path: p.clone(),
-        field: e.path().to_string(),
-        why: e.inner().to_string(),
-    })?;
-    let _ = (&f.source, &f.license, &f.description);
-    let bad = |field: String, why: String| RegionFileError::Invalid { path: p.clone(), field, why };
+pub fn read_region_file(path: &Path) -> Result<RegionSet, FileError> {
+    let f: File = read_json(path)?;
+    let bad = |field: String, why: String| FileError::invalid(path, field, why);
     let n = f.dimension;
     if f.joint_order.len() != n {
         return Err(bad("joint_order".into(), format!("{} names for dimension {n}", f.joint_order.len())));
@@ -143,7 +112,7 @@ mod tests {
         let e = read_region_file(&write("key.json", &base.replace("\"b\"", "\"c\""))).unwrap_err();
         assert!(e.to_string().contains("regions[0]"), "{e}");
         let e = read_region_file(&dir.join("missing.json")).unwrap_err();
-        assert!(matches!(e, RegionFileError::Read { .. }));
+        assert!(matches!(e, FileError::Read { .. }));
         std::fs::remove_dir_all(&dir).ok();
     }
 }

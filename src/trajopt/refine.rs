@@ -398,18 +398,7 @@ fn polish(
         prog.emit_convex(&mut cp, first);
         let mut terms = Vec::new();
         for r in &rows {
-            let k = r.value - r.grad.iter().map(|&(j, c)| c * xbar[j]).sum::<f64>();
-            terms.clear();
-            match r.kind {
-                RowKind::Eq => {
-                    terms.extend(r.grad.iter().map(|&(j, c)| (first + j, c)));
-                    cp.add_eq(&terms, k);
-                }
-                RowKind::Le => {
-                    terms.extend(r.grad.iter().map(|&(j, c)| (first + j, -c)));
-                    cp.add_ge0(&terms, -k);
-                }
-            }
+            r.add_hard(&mut cp, &xbar, first, &mut terms);
         }
         for &i in &prog.durations {
             cp.add_eq(&[(first + i, 1.0)], -xbar[i]);
@@ -526,10 +515,11 @@ pub fn refine_path(
     let mut what = format!("SCP {:?}", r.status);
     let mut x = r.x;
     let mut solves = r.iterations;
-    if x.iter().all(|v| v.is_finite()) && max_violation(&mut prog, &x) > 0.0 {
+    let before = max_violation(&mut prog, &x);
+    if x.iter().all(|v| v.is_finite()) && before > 0.0 {
         solves += 1;
         match polish(&mut prog, &x, &scp.conic, deadline) {
-            Some(p) if max_violation(&mut prog, &p) <= max_violation(&mut prog, &x) => {
+            Some(p) if max_violation(&mut prog, &p) <= before => {
                 x = p;
                 what.push_str(", polished");
             }
@@ -562,18 +552,19 @@ pub fn refine_path(
     }
 }
 
-/// Refines the solved paths `paths` (vertices and warm-start values) of tier 0 in parallel,
-/// cheapest convex cost (`costs`) first, the other tiers only if none of tier 0 gives a
-/// feasible trajectory (`tiers[i]`: 0 or 1), then the best feasible one again with
-/// `settings.tighten`.
+/// Refines the solved paths `paths` (vertices and warm-start values, convex restriction costs
+/// `costs`) in parallel, cheapest convex cost first: those within
+/// `settings.candidate_cost_ratio` of the cheapest, the others only if none of those gives a
+/// feasible trajectory; then the best feasible one again with `settings.tighten`.
 pub fn refine_all(
     problem: &Problem,
     tr: &Transcription,
     paths: &[(&[VertexId], &[Vec<f64>])],
-    tiers: &[u8],
     costs: &[f64],
     settings: &RefineSettings,
 ) -> Vec<Refined> {
+    let best_convex = costs.iter().copied().fold(f64::INFINITY, f64::min);
+    let cutoff = best_convex + (settings.candidate_cost_ratio - 1.0) * best_convex.abs();
     let start = std::time::Instant::now();
     let obstacles = (!problem.obstacles.is_empty()).then(|| PointObstacles::new(&problem.obstacles));
     let model = obstacles.as_ref().map(|m| m as &dyn DistanceModel);
@@ -607,14 +598,23 @@ pub fn refine_all(
         }
     };
     let mut out: Vec<Option<Refined>> = vec![None; paths.len()];
-    run((0..paths.len()).filter(|&i| tiers[i] == 0).collect(), &mut out);
+    run((0..paths.len()).filter(|&i| costs[i] <= cutoff).collect(), &mut out);
     // None of the first tier feasible: refine the rest too.
     if !out.iter().flatten().any(|r| r.feasible) {
-        run((0..paths.len()).filter(|&i| tiers[i] != 0).collect(), &mut out);
+        run((0..paths.len()).filter(|&i| costs[i] > cutoff).collect(), &mut out);
     }
+    let ratio = settings.candidate_cost_ratio;
     let mut out: Vec<Refined> = out
         .into_iter()
-        .map(|r| r.unwrap_or_else(|| Refined::skipped("not refined (convex cost above the cutoff)")))
+        .enumerate()
+        .map(|(i, r)| {
+            r.unwrap_or_else(|| {
+                Refined::skipped(&format!(
+                    "not refined (convex cost {:.4} above {ratio:.2} × the best, {best_convex:.4})",
+                    costs[i]
+                ))
+            })
+        })
         .collect();
     let best = (0..out.len())
         .filter(|&i| out[i].feasible)

@@ -368,35 +368,19 @@ fn plan_whole(
         let t3 = Instant::now();
         let mut scp = settings.nonlinear.clone();
         scp.time_limit_s = scp.time_limit_s.min(remaining(end));
-        // Candidates whose convex cost is far above the best are not refined (their status
-        // says so); the ratio is `RefineSettings::candidate_cost_ratio`.
-        let best_convex = restrictions
-            .iter()
-            .filter(|r| r.solution.is_solved())
-            .map(|r| r.cost)
-            .fold(f64::INFINITY, f64::min);
-        let cutoff = best_convex + (scp.candidate_cost_ratio - 1.0) * best_convex.abs();
         let solved: Vec<usize> =
             (0..restrictions.len()).filter(|&i| restrictions[i].solution.is_solved()).collect();
-        let tiers: Vec<u8> = solved.iter().map(|&i| u8::from(restrictions[i].cost > cutoff)).collect();
         let inputs: Vec<(&[usize], &[Vec<f64>])> =
             solved.iter().map(|&i| (&restrictions[i].vertices[..], &restrictions[i].values[..])).collect();
         let costs: Vec<f64> = solved.iter().map(|&i| restrictions[i].cost).collect();
-        let refined = refine_all(problem, &tr, &inputs, &tiers, &costs, &scp);
+        let refined = refine_all(problem, &tr, &inputs, &costs, &scp);
         timing.nonlinear = t3.elapsed().as_secs_f64();
         stats.scp_iterations = refined.iter().map(|r| r.solves).sum();
         best = None;
         let mut best_cost = f64::INFINITY;
         for (&i, rf) in solved.iter().zip(&refined) {
             let c = &mut candidates[i];
-            c.status = if rf.status.starts_with("not refined (convex cost") {
-                format!(
-                    "not refined (convex cost {:.4} above {:.2} × the best, {:.4})",
-                    restrictions[i].cost, scp.candidate_cost_ratio, best_convex
-                )
-            } else {
-                rf.status.clone()
-            };
+            c.status.clone_from(&rf.status);
             c.time_s += rf.time_s;
             c.cost = rf.feasible.then_some(rf.objective);
             if rf.feasible && rf.objective < best_cost {
