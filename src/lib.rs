@@ -13,5 +13,6 @@ pub mod io;
 pub mod nonlinear;
 pub mod plot;
 pub mod retime;
+pub mod robot;
 pub mod ros;
 pub mod trajopt;

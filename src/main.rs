@@ -64,6 +64,9 @@ enum Command {
     /// Retime a trajectory's geometric path time-optimally (TOPP-RA) under the problem's
     /// velocity and acceleration bounds, and write the samples as JSON.
     Retime(cli::retime::RetimeArgs),
+    /// The robot model: `check` a configuration, `bench` the queries.
+    #[command(subcommand)]
+    Robot(cli::robot::RobotCommand),
 }
 
 fn main() -> ExitCode {
@@ -100,6 +103,8 @@ fn main() -> ExitCode {
         Command::Bench { paths, reps, all } => cli::bench::run(&paths, reps, all),
         Command::Node { config } => cli::node::run(&config),
         Command::Retime(args) => cli::retime::run(&args),
+        Command::Robot(cli::robot::RobotCommand::Check(a)) => cli::robot::check(&a),
+        Command::Robot(cli::robot::RobotCommand::Bench(a)) => cli::robot::bench(&a),
     };
     ExitCode::from(code)
 }

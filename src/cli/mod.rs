@@ -5,6 +5,7 @@ pub mod check;
 pub mod node;
 pub mod plan;
 pub mod retime;
+pub mod robot;
 
 /// The one-line message of a problem or trajectory file error: read errors name the file
 /// themselves, the others get it in front.

@@ -10,6 +10,8 @@ pub mod kinematics;
 pub mod mesh;
 pub mod model;
 pub mod scene;
+pub mod setup;
+pub mod task;
 
 pub use collision::{Pair, PairDistance, Posed, RobotScene, Witness};
 pub use error::RobotError;
@@ -17,3 +19,5 @@ pub use kinematics::{fk, forward_kinematics, Kinematics};
 pub use mesh::MeshResolver;
 pub use model::{Coordinate, Geometry, JointKind, Link, Motion, RobotModel, ShapeSpec};
 pub use scene::SceneFile;
+pub use setup::RobotSetup;
+pub use task::{solve_ik, TaskConstraint};

@@ -1,0 +1,73 @@
+//! The robot as the planner sees it: the robot in its scene, minimum-distance settings and
+//! task-space constraints; implements [`DistanceModel`] for the nonlinear rounding.
+
+use super::collision::{PairDistance, RobotScene};
+use super::task::TaskConstraint;
+use crate::nonlinear::{DistanceModel, DistanceSample};
+use nalgebra::DVector;
+use std::sync::Arc;
+
+/// Defaults of [`RobotSetup`].
+pub const DEFAULT_INFLUENCE_M: f64 = 0.1;
+/// Default sampling period of the clearance check (s).
+pub const DEFAULT_CHECK_DT_S: f64 = 1e-3;
+
+/// A robot problem's robot.
+#[derive(Debug, Clone)]
+pub struct RobotSetup {
+    /// The robot in its static scene.
+    pub scene: Arc<RobotScene>,
+    /// Minimum signed distance (m) between checked pairs, enforced at samples in the
+    /// nonlinear rounding; `None`: no distance constraints (the regions alone).
+    pub min_distance: Option<f64>,
+    /// Whether self-collision pairs are constrained too.
+    pub self_collision: bool,
+    /// Pairs farther than `min_distance + influence_m` (m) are left out of the linearization
+    /// (their rows are constant; the merit still sees them if a step brings them close).
+    pub influence_m: f64,
+    /// Sampling period (s) of the independent clearance check.
+    pub check_dt_s: f64,
+    /// Task-space constraints.
+    pub tasks: Vec<TaskConstraint>,
+}
+
+impl PartialEq for RobotSetup {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.scene, &other.scene)
+            && self.min_distance == other.min_distance
+            && self.self_collision == other.self_collision
+            && self.influence_m == other.influence_m
+            && self.check_dt_s == other.check_dt_s
+            && self.tasks == other.tasks
+    }
+}
+
+impl RobotSetup {
+    /// The smallest signed distance at `q` over the checked pairs (self pairs only with
+    /// `self_collision`), exact, with the pair.
+    pub fn clearance(&self, q: &[f64]) -> Option<PairDistance> {
+        let posed = self.scene.pose_unchecked(q);
+        let mut best: Option<PairDistance> = None;
+        for p in self.scene.pairs.iter().filter(|p| self.self_collision || !p.self_pair) {
+            let cutoff = best.as_ref().map_or(f64::INFINITY, |b| b.distance);
+            let d = self.scene.pair_distance(&posed, p, cutoff);
+            if d.witness.is_some() && d.distance < cutoff {
+                best = Some(d);
+            }
+        }
+        best
+    }
+}
+
+impl DistanceModel for RobotSetup {
+    fn distances(&self, q: &DVector<f64>, out: &mut Vec<DistanceSample>) {
+        let Some(d_min) = self.min_distance else { return };
+        let posed = self.scene.pose_unchecked(q.as_slice());
+        let cutoff = d_min + self.influence_m;
+        for p in self.scene.pairs.iter().filter(|p| self.self_collision || !p.self_pair) {
+            let d = self.scene.pair_distance(&posed, p, cutoff);
+            let gradient = self.scene.gradient(&posed, &d);
+            out.push(DistanceSample { distance: d.distance, gradient });
+        }
+    }
+}
