@@ -68,6 +68,7 @@ fn problem(start: &[&[f64]], main: Subgraph, goal: &[&[f64]]) -> Problem {
         min_distance: 0.0,
         sample_step: None,
         solver: SolverOptions::default(),
+        robot: None,
     }
 }
 

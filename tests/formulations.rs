@@ -89,6 +89,7 @@ fn interior_rows_left_to_the_restriction_give_the_same_plan() {
         min_distance: 0.0,
         sample_step: None,
         solver: SolverOptions::default(),
+        robot: None,
     };
     let run = |min_faces| {
         let mut s = PlannerSettings::default();

@@ -196,6 +196,7 @@ pub fn bench(args: &BenchArgs) -> u8 {
         influence_m: 0.1,
         check_dt_s: 1e-3,
         tasks: Vec::new(),
+        released: Vec::new(),
     };
     let reps = args.reps.max(1);
     let time = |f: &mut dyn FnMut()| {

@@ -7,6 +7,7 @@
 
 mod error;
 mod problem_file;
+mod robot;
 mod samples;
 mod sets;
 mod subgraph;
@@ -93,6 +94,16 @@ fn check_nesting(text: &str) -> Result<(), ProblemError> {
 
 /// Parses and checks a problem given as text in `format`.
 pub fn parse_problem_str(text: &str, format: FileFormat) -> Result<Problem, ProblemError> {
+    parse_problem_in(text, format, None)
+}
+
+/// [`parse_problem_str`] with relative paths (the `robot` section's files) resolved against
+/// `base` (the current directory when none).
+pub fn parse_problem_in(
+    text: &str,
+    format: FileFormat,
+    base: Option<&Path>,
+) -> Result<Problem, ProblemError> {
     check_nesting(text)?;
     if let Ok(FormatProbe { format: Some(found) }) = parse_raw::<FormatProbe>(text, format) {
         if found != PROBLEM_FORMAT {
@@ -100,7 +111,7 @@ pub fn parse_problem_str(text: &str, format: FileFormat) -> Result<Problem, Prob
         }
     }
     let file: ProblemFile = parse_raw(text, format)?;
-    validate::to_problem(&file)
+    validate::to_problem(&file, base)
 }
 
 /// Reads and checks a problem file; the extension picks the syntax (`.json`, `.yaml`, `.yml`),
@@ -109,7 +120,7 @@ pub fn read_problem_file(path: &Path) -> Result<Problem, ProblemError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| ProblemError::Read { file: path.display().to_string(), message: e.to_string() })?;
     let format = FileFormat::from_path(path).unwrap_or_else(|| FileFormat::sniff(&text));
-    parse_problem_str(&text, format)
+    parse_problem_in(&text, format, path.parent())
 }
 
 #[cfg(test)]

@@ -59,6 +59,8 @@ pub(crate) struct ProblemFile {
     pub sample_step: Option<Num>,
     #[serde(default)]
     pub solver: Option<SolverFile>,
+    #[serde(default)]
+    pub robot: Option<super::robot::RobotFile>,
 }
 
 /// Top-level `"defaults"`: values for subgraphs (of order ≥ 1) that do not set their own.

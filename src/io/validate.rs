@@ -42,7 +42,7 @@ pub const MAX_ORDER: usize = 64;
 pub const DEFAULT_H0: f64 = 1.0;
 
 /// Checks a parsed file and builds the [`Problem`].
-pub(crate) fn to_problem(f: &ProblemFile) -> Result<Problem, ProblemError> {
+pub(crate) fn to_problem(f: &ProblemFile, base: Option<&std::path::Path>) -> Result<Problem, ProblemError> {
     if f.format != PROBLEM_FORMAT {
         return Err(ProblemError::Format { found: f.format.clone(), expected: PROBLEM_FORMAT });
     }
@@ -99,6 +99,10 @@ pub(crate) fn to_problem(f: &ProblemFile) -> Result<Problem, ProblemError> {
         s => s.map(|s| s.0),
     };
     let solver = solver(f.solver.as_ref())?;
+    let robot = match &f.robot {
+        Some(r) => Some(super::robot::robot_setup(r, base, n, &mut subgraphs, &connections)?),
+        None => None,
+    };
     Ok(Problem {
         dimension: n,
         subgraphs,
@@ -109,6 +113,7 @@ pub(crate) fn to_problem(f: &ProblemFile) -> Result<Problem, ProblemError> {
         min_distance,
         sample_step,
         solver,
+        robot,
     })
 }
 

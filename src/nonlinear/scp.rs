@@ -249,6 +249,9 @@ fn solve_model(
     p.emit_convex(&mut prog, first);
     let mut terms = Vec::new();
     for r in &ev.rows {
+        if r.grad.is_empty() && r.violation() == 0.0 {
+            continue; // constant and satisfied (e.g. a pair beyond the influence distance)
+        }
         if r.conservative && r.kind == RowKind::Le && r.value <= 0.0 {
             r.add_hard(&mut prog, x, first, &mut terms);
             continue;

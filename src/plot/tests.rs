@@ -47,6 +47,7 @@ fn problem(dimension: usize, subgraphs: Vec<Subgraph>, obstacles: Vec<Obstacle>)
         obstacles,
         min_distance: 0.0,
         sample_step: None,
+        robot: None,
         solver: SolverOptions::default(),
     }
 }

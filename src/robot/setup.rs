@@ -29,6 +29,9 @@ pub struct RobotSetup {
     pub check_dt_s: f64,
     /// Task-space constraints.
     pub tasks: Vec<TaskConstraint>,
+    /// Point subgraphs whose point (an IK solution, the relaxation's surrogate) the nonlinear
+    /// rounding frees: their task constraints hold instead.
+    pub released: Vec<usize>,
 }
 
 impl PartialEq for RobotSetup {
@@ -39,6 +42,7 @@ impl PartialEq for RobotSetup {
             && self.influence_m == other.influence_m
             && self.check_dt_s == other.check_dt_s
             && self.tasks == other.tasks
+            && self.released == other.released
     }
 }
 

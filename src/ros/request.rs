@@ -317,6 +317,7 @@ pub fn problem_for_request(
         min_distance: 0.0,
         sample_step: None,
         solver: SolverOptions { time_limit_s: Some(time_limit), ..d.solver.clone() },
+        robot: None,
     })
 }
 

@@ -3,6 +3,7 @@
 //! checked twice: on the control points of the derivative curves, which bound the curve for
 //! all t (convex-hull property), and on dense samples.
 
+mod robot;
 use super::problem::{Bounds, Connection, Obstacle, Problem};
 use super::trajectory::{Segment, Trajectory};
 use crate::geometry::ConvexSet;
@@ -190,7 +191,7 @@ impl Checker<'_> {
         }
         for c1 in p.connections.iter().filter(|c| c.from == a) {
             let mid = &p.subgraphs[c1.to];
-            if mid.order != 0 || !mid.regions.iter().any(|r| set_violation(r, x) <= SET_TOL) {
+            if mid.order != 0 || Self::point_violation(p, c1.to, x) > SET_TOL {
                 continue;
             }
             if let Some(c2) = p.connections.iter().find(|c| c.from == c1.to && c.to == b) {
@@ -245,6 +246,15 @@ impl Checker<'_> {
         }
     }
 
+    /// How far `x` is from point subgraph `gi`: from its points, or for a task-space goal
+    /// the nonlinear rounding frees, its largest task row.
+    fn point_violation(p: &Problem, gi: usize, x: &DVector<f64>) -> f64 {
+        if let Some(robot) = p.robot.as_deref().filter(|r| r.released.contains(&gi)) {
+            return Self::task_goal_violation(robot, gi, x).max(0.0);
+        }
+        p.subgraphs[gi].regions.iter().map(|r| set_violation(r, x)).fold(f64::INFINITY, f64::min)
+    }
+
     /// The start (or end) of the trajectory must be reachable from (to) the source (target).
     fn terminal(&mut self, seg: &Segment, is_start: bool) {
         let p = self.p;
@@ -254,7 +264,7 @@ impl Checker<'_> {
             return;
         }
         let g = &p.subgraphs[gi];
-        let inside = g.regions.iter().map(|r| set_violation(r, &x)).fold(f64::INFINITY, f64::min);
+        let inside = Self::point_violation(p, gi, &x);
         if g.order != 0 || inside > SET_TOL {
             return self.fail(format!(
                 "{what}: trajectory {what} is not in the {what} subgraph '{}' (distance {inside:.3e})",
@@ -354,6 +364,7 @@ pub fn check_trajectory(p: &Problem, traj: &Trajectory) -> CheckReport {
             c.terminal(last, false);
         }
         c.obstacles(traj);
+        c.robot(traj);
     }
     c.report.passed = c.report.violations.is_empty();
     c.report

@@ -200,6 +200,9 @@ pub struct Problem {
     pub sample_step: Option<f64>,
     /// Solver options.
     pub solver: SolverOptions,
+    /// The robot, when the configuration is a robot's (minimum distance to its scene,
+    /// task-space constraints); none: a point robot.
+    pub robot: Option<std::sync::Arc<crate::robot::RobotSetup>>,
 }
 
 impl Problem {

@@ -47,11 +47,14 @@ pub struct PathProgram<'m> {
     distance: Vec<DistanceTerm>,
     model: Option<&'m dyn DistanceModel>,
     min_distance: f64,
+    /// Task-space constraints of the robot, if any.
+    tasks: Vec<super::task_terms::TaskTerm>,
+    robot: Option<&'m crate::robot::RobotSetup>,
 }
 
 /// Number of distance samples on a segment in `region` (thesis Algorithm 1: the region's
 /// extent over the sample step), at least 2 intervals.
-fn sample_count(region: &ConvexSet, step: Option<f64>) -> usize {
+pub(crate) fn sample_count(region: &ConvexSet, step: Option<f64>) -> usize {
     let Some(step) = step.filter(|s| *s > 0.0) else {
         return DEFAULT_DISTANCE_SAMPLES;
     };
@@ -67,7 +70,7 @@ impl<'m> PathProgram<'m> {
     /// The program of `problem` on the vertex path `vertices` of `tr`; `model` supplies
     /// distances for minimum-distance rows (none: no such rows).
     pub fn new(
-        problem: &Problem,
+        problem: &'m Problem,
         tr: &Transcription,
         vertices: &[VertexId],
         model: Option<&'m dyn DistanceModel>,
@@ -93,7 +96,12 @@ impl<'m> PathProgram<'m> {
             distance: Vec::new(),
             model,
             min_distance: problem.min_distance,
+            tasks: Vec::new(),
+            robot: problem.robot.as_deref(),
         };
+        if let Some(robot) = &problem.robot {
+            p.min_distance = robot.min_distance.unwrap_or(p.min_distance);
+        }
         let place = |k: usize| tr.layouts[vertices[k]].shifted(offsets[k]);
         let region_of = |k: usize| match tr.kinds[vertices[k]] {
             VertexKind::Region { subgraph, region } => Some((subgraph, region)),
@@ -104,6 +112,14 @@ impl<'m> PathProgram<'m> {
             let (g, l) = (&problem.subgraphs[gi], place(k));
             let region = &g.regions[ri];
             let many = matches!(region, ConvexSet::HPolytope(h) if h.num_faces() >= LAZY_REGION_FACES);
+            if let Some(robot) = &problem.robot {
+                for (ti, t) in robot.tasks.iter().enumerate().filter(|(_, t)| t.subgraph == gi) {
+                    p.tasks.extend(t.s.iter().map(|&s| super::task_terms::TaskTerm { seg: l, s, task: ti }));
+                }
+                if robot.released.contains(&gi) {
+                    continue; // the point is free: its task constraints hold instead
+                }
+            }
             for c in cons::control_points_in_region(&l, region) {
                 if many && c.cone == ConeType::Nonneg {
                     p.lazy_rows.extend(c.rows);
@@ -264,11 +280,16 @@ impl NonlinearProgram for PathProgram<'_> {
                 t.linearize(x, model, self.min_distance, &mut buf, rows);
             }
         }
+        if let Some(robot) = self.robot {
+            for t in &self.tasks {
+                t.linearize(x, robot, rows);
+            }
+        }
     }
 
     fn trust_radii(&self, x: &[f64]) -> Vec<(usize, f64)> {
         let h = self.durations.iter().map(|&i| (i, x[i].abs().max(1e-9)));
-        if self.distance.is_empty() {
+        if self.distance.is_empty() && self.tasks.is_empty() {
             // Every other row is linear in r at fixed h, or bilinear (continuity), where the
             // duration step alone bounds the model error.
             return h.collect();
@@ -567,7 +588,10 @@ pub fn refine_all(
     let cutoff = best_convex + (settings.candidate_cost_ratio - 1.0) * best_convex.abs();
     let start = std::time::Instant::now();
     let obstacles = (!problem.obstacles.is_empty()).then(|| PointObstacles::new(&problem.obstacles));
-    let model = obstacles.as_ref().map(|m| m as &dyn DistanceModel);
+    let model = match &problem.robot {
+        Some(r) if r.min_distance.is_some() => Some(r.as_ref() as &dyn DistanceModel),
+        _ => obstacles.as_ref().map(|m| m as &dyn DistanceModel),
+    };
     let ctx = RefineContext { problem, tr, model };
     // One deadline for all candidates: later ones get what is left of the budget. Workers
     // take candidates in order of convex cost and share the best refined cost.
