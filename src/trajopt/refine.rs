@@ -195,7 +195,9 @@ impl<'m> PathProgram<'m> {
             hi[j] = hi[j].max(x[i]);
         }
         let top = (0..n).map(|j| hi[j] - lo[j]).filter(|d| d.is_finite()).fold(0.0, f64::max);
-        self.span = (0..n).map(|j| (hi[j] - lo[j]).max(1e-3 * top).max(1e-9)).collect();
+        // A coordinate that the warm start leaves constant may still have to move (around an
+        // obstacle): at least a tenth of the widest span.
+        self.span = (0..n).map(|j| (hi[j] - lo[j]).max(0.1 * top).max(1e-9)).collect();
     }
 
     /// Number of nonconvex terms: (bounds, continuity, distance samples).
@@ -654,6 +656,21 @@ pub fn refine_all(
                 out[i] =
                     Refined { status, solves: prev.solves + r.solves, time_s: prev.time_s + r.time_s, ..r };
             }
+        }
+    }
+    // None feasible: the least violating refined candidate goes on with the longer
+    // `tighten` run (minimum-distance rows can need more iterations than the loose budget).
+    let closest = (0..out.len())
+        .filter(|&i| out[i].finished && out[i].violation.is_finite() && !out[i].values.is_empty())
+        .min_by(|&a, &b| out[a].violation.total_cmp(&out[b].violation));
+    if let (None, Some(i), Some(tight)) = (best, closest, &settings.tighten) {
+        let mut s = settings.clone();
+        s.time_limit_s -= start.elapsed().as_secs_f64();
+        if s.time_limit_s > 0.0 {
+            let r = refine_path(&ctx, paths[i].0, &out[i].values, &s, tight, &|_, _| false);
+            let prev = &out[i];
+            let status = format!("{}; continued: {}", prev.status, r.status);
+            out[i] = Refined { status, solves: prev.solves + r.solves, time_s: prev.time_s + r.time_s, ..r };
         }
     }
     out

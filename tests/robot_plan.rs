@@ -1,0 +1,156 @@
+//! Planning with a robot model: minimum-distance constraints to obstacles the regions don't
+//! know, a task-space goal through its IK surrogate, the iiwa tour with clearance to the
+//! shelves, and bad `robot` sections.
+
+use gcs_planner::io::read_problem_file;
+use gcs_planner::robot::fk;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+fn planar(min_distance: Option<f64>) -> Value {
+    let mut robot = json!({
+        "urdf": repo("tests/data/robot/planar2.urdf"),
+        "scene": repo("tests/data/robot/planar2_scene.json"),
+        "task_space": [{"subgraph": "goal", "frame": "tool", "position": {"point": [0, 0.9, 0], "tolerance": 0.001}}]
+    });
+    if let Some(d) = min_distance {
+        robot["min_distance"] = json!(d);
+    }
+    json!({
+        "format": "gcs-planner/problem@1", "dimension": 2,
+        "subgraphs": [
+            {"name": "start", "order": 0, "regions": [{"point": [0, 0.4]}]},
+            {"name": "free", "order": 5, "h_min": 0.001, "h_max": 20,
+             "regions": [{"lb": [-3, -2.5], "ub": [0.6, 2.5]}, {"lb": [0.4, -2.5], "ub": [1.2, 2.5]}, {"lb": [1.0, -2.5], "ub": [3, 2.5]}],
+             "costs": {"time": 1, "path_length": 1},
+             "velocity_bounds": {"lb": [-2, -2], "ub": [2, 2]},
+             "derivative_bounds": [{"order": 2, "lb": [-5, -5], "ub": [5, 5]}],
+             "continuity_order": 2},
+            {"name": "goal", "order": 0, "regions": [{"point": [1.4, 0.4]}]}],
+        "connections": [{"from": "start", "to": "free", "zero_derivatives": 2}, {"from": "free", "to": "goal", "zero_derivatives": 2}],
+        "source": "start", "target": "goal",
+        "sample_step": 0.05,
+        "solver": {"nonlinear": true},
+        "robot": robot
+    })
+}
+
+fn write(dir: &Path, name: &str, v: &Value) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, serde_json::to_string(v).unwrap()).unwrap();
+    p
+}
+
+fn plan(problem: &Path) -> Value {
+    let out = problem.with_extension("out.json");
+    let st = std::process::Command::new(env!("CARGO_BIN_EXE_gcs-planner"))
+        .arg("plan")
+        .arg(problem)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let text =
+        std::fs::read_to_string(&out).unwrap_or_else(|_| panic!("{}", String::from_utf8_lossy(&st.stderr)));
+    serde_json::from_str(&text).unwrap()
+}
+
+fn metric(t: &Value, name: &str) -> f64 {
+    t["check"]["metrics"][name].as_f64().unwrap_or_else(|| panic!("no metric {name}: {}", t["check"]))
+}
+
+fn tempdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gcs-robot-plan-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn minimum_distance_keeps_the_arm_off_an_obstacle_the_regions_do_not_know() {
+    let dir = tempdir("planar");
+    // Regions alone: the arm sweeps through the ball.
+    let free = plan(&write(&dir, "free.json", &planar(None)));
+    assert_eq!(free["status"], "solved", "{}", free["error"]);
+    assert!(metric(&free, "min_robot_distance_m") < 0.0, "the test scene should be in the way");
+    // With min_distance 0.03 m: clear at the rounding's samples (checked) and at 1 ms.
+    let p = write(&dir, "clear.json", &planar(Some(0.03)));
+    let t = plan(&p);
+    assert_eq!(t["status"], "solved", "{}", t["error"]);
+    assert_eq!(t["check"]["passed"], true, "{}", t["check"]);
+    assert!(metric(&t, "min_robot_distance_at_samples_m") >= 0.03 - 1e-6);
+    assert!(metric(&t, "min_robot_distance_m") > 0.0);
+    // The task-space goal, independently: the tool ends within 1 mm of (0, 0.9, 0).
+    let problem = read_problem_file(&p).unwrap();
+    let robot = problem.robot.as_ref().unwrap();
+    let last = t["segments"].as_array().unwrap().last().unwrap();
+    let q: Vec<f64> = last["control_points"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap()
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let tool = robot.scene.model.link("tool").unwrap();
+    let p_tool = fk(&robot.scene.model, &q).link_poses[tool].translation.vector;
+    assert!((p_tool - nalgebra::Vector3::new(0.0, 0.9, 0.0)).amax() <= 1e-3 + 1e-6, "tool at {p_tool}");
+}
+
+#[test]
+fn iiwa_tour_keeps_min_distance_to_the_shelves() {
+    let Ok(text) = std::fs::read_to_string(repo("../shared/benchmarks/iiwa_tour_ngcs.json")) else {
+        eprintln!("skipped: ../shared/benchmarks not found");
+        return;
+    };
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    v["robot"] = json!({"urdf": repo("urdf/iiwa14.urdf"), "scene": repo("config/iiwa_scene.json"), "min_distance": 0.05});
+    let dir = tempdir("iiwa");
+    let t = plan(&write(&dir, "tour.json", &v));
+    assert_eq!(t["status"], "solved", "{}", t["error"]);
+    assert_eq!(t["check"]["passed"], true, "{}", t["check"]);
+    assert!(metric(&t, "min_robot_distance_at_samples_m") >= 0.05 - 1e-6);
+    assert!(metric(&t, "min_robot_distance_m") > 0.0, "collision-free at 1 ms samples");
+}
+
+#[test]
+fn bad_robot_sections_are_refused_with_the_field() {
+    let dir = tempdir("bad");
+    let cases: Vec<(&str, Box<dyn Fn(&mut Value)>, &str)> = vec![
+        (
+            "frame",
+            Box::new(|v| v["robot"]["task_space"][0]["frame"] = json!("nope")),
+            "robot.task_space[0].frame",
+        ),
+        (
+            "subgraph",
+            Box::new(|v| v["robot"]["task_space"][0]["subgraph"] = json!("nope")),
+            "robot.task_space[0].subgraph",
+        ),
+        (
+            "dimension",
+            Box::new(|v| v["robot"]["urdf"] = json!(repo("urdf/iiwa14.urdf"))),
+            "the problem's dimension is 2",
+        ),
+        ("min_distance", Box::new(|v| v["robot"]["min_distance"] = json!(-1.0)), "robot.min_distance"),
+        ("key", Box::new(|v| v["robot"]["mindist"] = json!(1.0)), "mindist"),
+        (
+            "unreachable",
+            Box::new(|v| v["robot"]["task_space"][0]["position"]["point"] = json!([0, 5.0, 0])),
+            "no IK solution",
+        ),
+        ("urdf", Box::new(|v| v["robot"]["urdf"] = json!("/nonexistent.urdf")), "robot.urdf"),
+    ];
+    for (name, change, want) in cases {
+        let mut v = planar(Some(0.03));
+        change(&mut v);
+        let p = write(&dir, &format!("{name}.json"), &v);
+        let e = read_problem_file(&p).expect_err(name).to_string();
+        assert!(e.contains(want), "{name}: {e}");
+    }
+}
