@@ -121,7 +121,8 @@ fn iiwa_tour_keeps_min_distance_to_the_shelves() {
 #[test]
 fn bad_robot_sections_are_refused_with_the_field() {
     let dir = tempdir("bad");
-    let cases: Vec<(&str, Box<dyn Fn(&mut Value)>, &str)> = vec![
+    type Edit = Box<dyn Fn(&mut Value)>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "frame",
             Box::new(|v| v["robot"]["task_space"][0]["frame"] = json!("nope")),

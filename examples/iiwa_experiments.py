@@ -1,0 +1,138 @@
+#!/usr/bin/env python3
+"""The thesis's manipulation experiments (4.3) on the bundled iiwa + shelves scene.
+
+Usage: python3 examples/iiwa_experiments.py [--out DIR] [--only NAME ...]
+
+Builds problem files from ../shared/benchmarks/iiwa_tour_{gcs,ngcs}.json with a `robot` section
+(urdf/iiwa14.urdf, config/iiwa_scene.json) and runs `target/release/gcs-planner plan` on:
+  tour_gcs        convex GCS tour (velocity limits only), regions alone
+  tour_ngcs       NGCS tour (velocity + acceleration limits, C2), regions alone
+  tour_ngcs_d5    NGCS tour + minimum distance 0.05 m to the static scene
+  fallen_bin      NGCS tour with a box (a fallen bin) that the regions don't know, placed on the
+                  NGCS tour's path in leg 4, + minimum distance 0.01 m (thesis 4.3.2)
+  fallen_bin_free the same scene without minimum-distance constraints (what the regions alone do)
+Prints a markdown table: status, trajectory duration, solve time, peak |q''|/limit, clearance at
+1 ms samples (the checker's), and writes each trajectory's SVG (joint velocities and
+accelerations) next to the problem files.
+"""
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+BENCH = os.path.normpath(os.path.join(REPO, "..", "shared", "benchmarks"))
+BIN = os.path.join(REPO, "target", "release", "gcs-planner")
+ACC = [8.57, 8.57, 8.74, 11.36, 12.23, 15.72, 15.72]
+
+
+def robot(scene, min_distance=None):
+    r = {"urdf": os.path.join(REPO, "urdf", "iiwa14.urdf"), "scene": scene}
+    if min_distance is not None:
+        r["min_distance"] = min_distance
+    return r
+
+
+def run(name, problem, out_dir):
+    path = os.path.join(out_dir, name + ".json")
+    with open(path, "w") as f:
+        json.dump(problem, f)
+    out = os.path.join(out_dir, name + ".traj.json")
+    samples = os.path.join(out_dir, name + ".csv")
+    cmd = [BIN, "plan", path, "--out", out, "--svg", os.path.join(out_dir, name + ".svg"),
+           "--samples", "0.001", "--csv", samples]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    t = json.load(open(out)) if os.path.exists(out) else {}
+    peak = 0.0
+    if os.path.exists(samples) and t.get("status") == "solved":
+        with open(samples) as f:
+            rows = list(csv.reader(f))
+        cols = [i for i, h in enumerate(rows[0]) if h[:1] == "a" and h[1:].isdigit()]
+        for r in rows[1:]:
+            for k, i in enumerate(cols[:7]):
+                peak = max(peak, abs(float(r[i])) / ACC[k])
+    m = t.get("check", {}).get("metrics", {})
+    return {
+        "name": name,
+        "status": t.get("status", "error: " + p.stderr.strip()[:120]),
+        "duration_s": t.get("duration"),
+        "solve_s": t.get("timing_s", {}).get("total"),
+        "peak_acc_ratio": peak,
+        "clearance_1ms_m": m.get("min_robot_distance_m"),
+        "clearance_samples_m": m.get("min_robot_distance_at_samples_m"),
+        "check": t.get("check", {}).get("passed"),
+        "traj": out,
+    }
+
+
+def gripper_position(traj, t_query, out_dir):
+    """Gripper-body position of the trajectory at time t (via `robot check`)."""
+    tr = json.load(open(traj))
+    for seg in tr["segments"]:
+        if seg["t_start"] <= t_query <= seg["t_start"] + seg["duration"]:
+            s = (t_query - seg["t_start"]) / seg["duration"]
+            cps = seg["control_points"]
+            d = len(cps) - 1
+            from math import comb
+            q = [sum(comb(d, c) * s ** c * (1 - s) ** (d - c) * cps[c][j] for c in range(d + 1)) for j in range(7)]
+            out = subprocess.run([BIN, "robot", "check", "--urdf", os.path.join(REPO, "urdf", "iiwa14.urdf"),
+                                  "--scene", os.path.join(REPO, "config", "iiwa_scene.json"),
+                                  "--q=" + ",".join(map(str, q))], capture_output=True, text=True, check=True)
+            return json.loads(out.stdout)["frames"]["gripper_body"]["xyz"], seg
+    raise SystemExit(f"t={t_query} outside the trajectory")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--only", nargs="*")
+    a = ap.parse_args()
+    out_dir = a.out or tempfile.mkdtemp(prefix="gcs-iiwa-")
+    os.makedirs(out_dir, exist_ok=True)
+    if not os.path.exists(BIN):
+        subprocess.check_call(["cargo", "build", "--release"], cwd=REPO)
+    scene = os.path.join(REPO, "config", "iiwa_scene.json")
+    gcs = json.load(open(os.path.join(BENCH, "iiwa_tour_gcs.json")))
+    ngcs = json.load(open(os.path.join(BENCH, "iiwa_tour_ngcs.json")))
+    results = []
+    want = lambda n: not a.only or n in a.only
+    if want("tour_gcs"):
+        results.append(run("tour_gcs", {**gcs, "robot": robot(scene)}, out_dir))
+    base = run("tour_ngcs", {**ngcs, "robot": robot(scene)}, out_dir)
+    results.append(base)
+    if want("tour_ngcs_d5"):
+        results.append(run("tour_ngcs_d5", {**ngcs, "robot": robot(scene, 0.05)}, out_dir))
+    if want("fallen_bin") or want("fallen_bin_free"):
+        # A 0.2 x 0.2 x 0.1 m box whose top is 1 cm below the gripper frame in leg 4 (LB -> RB).
+        tr = json.load(open(base["traj"]))
+        legs = {}
+        for seg in tr["segments"]:
+            legs.setdefault(seg["subgraph"], []).append(seg)
+        leg4 = [s for name, segs in legs.items() if "leg4" in str(name) for s in segs] or tr["segments"][len(tr["segments"]) * 3 // 5:]
+        # A third of the way from LB to RB, away from the shelf milestones.
+        t0, t1 = leg4[0]["t_start"], leg4[-1]["t_start"] + leg4[-1]["duration"]
+        t_mid = t0 + (t1 - t0) / 3.0
+        p, _ = gripper_position(base["traj"], t_mid, out_dir)
+        sc = json.load(open(scene))
+        sc["obstacles"].append({"name": "fallen_bin", "shape": {"box": {"size": [0.2, 0.2, 0.1]}},
+                                "pose": {"xyz": [p[0], p[1], p[2] - 0.01 - 0.05]}})
+        fallen = os.path.join(out_dir, "scene_fallen_bin.json")
+        json.dump(sc, open(fallen, "w"))
+        print(f"fallen bin at {[round(v, 3) for v in (p[0], p[1], p[2] - 0.06)]} (t = {t_mid:.2f} s of tour_ngcs)", file=sys.stderr)
+        results.append(run("fallen_bin_free", {**ngcs, "robot": robot(fallen)}, out_dir))
+        results.append(run("fallen_bin", {**ngcs, "robot": robot(fallen, 0.01)}, out_dir))
+    print(f"results in {out_dir}\n")
+    print("| problem | status | check | duration s | solve s | peak abs(q'')/limit | clearance at 1 ms, m | clearance at samples, m |")
+    print("|---|---|---|---:|---:|---:|---:|---:|")
+    f = lambda v, d=3: "-" if v is None else f"{v:.{d}f}"
+    for r in results:
+        print(f"| {r['name']} | {r['status']} | {r['check']} | {f(r['duration_s'])} | {f(r['solve_s'], 2)} | "
+              f"{f(r['peak_acc_ratio'], 2)} | {f(r['clearance_1ms_m'], 4)} | {f(r['clearance_samples_m'], 4)} |")
+
+
+if __name__ == "__main__":
+    main()
