@@ -57,8 +57,6 @@ import xml.etree.ElementTree as ET
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 DEFAULT_DATA = os.path.normpath(os.path.join(REPO, "..", "shared", "data", "iiwa"))
-DEFAULT_VENV = os.path.join(os.path.expanduser("~"), ".cache", "gcs-planner", "drake-venv")
-DRAKE_PIP_SPEC = os.environ.get("GCS_DRAKE_PIP_SPEC", "drake==1.51.1")
 JOINTS = [f"iiwa_joint_{i}" for i in range(1, 8)]
 # Relative to REPO (the binary runs with cwd=REPO).
 OURS_URDF = "urdf/iiwa14.urdf"
@@ -73,40 +71,10 @@ def log(*args):
 
 
 # --------------------------------------------------------------------------------------------------
-# venv bootstrap (copied from compare_drake.py)
+# venv bootstrap (benches/drake_venv.py)
 
 
-def venv_dir():
-    return os.path.abspath(os.environ.get("GCS_DRAKE_VENV") or DEFAULT_VENV)
-
-
-def ensure_drake_venv(argv):
-    """Re-exec inside the Drake venv (creating it if needed) unless pydrake is already importable
-    from the venv we are running in."""
-    venv = venv_dir()
-    py = os.path.join(venv, "bin", "python")
-    inside = os.path.realpath(sys.prefix) == os.path.realpath(venv)
-    if inside:
-        try:
-            import pydrake  # noqa: F401
-            return
-        except ImportError:
-            if os.environ.get("GCS_DRAKE_REEXEC") == "2":
-                sys.exit(f"pydrake still not importable in {venv} after `pip install {DRAKE_PIP_SPEC}`")
-            log(f"[venv] installing {DRAKE_PIP_SPEC} into {venv}")
-            subprocess.check_call([sys.executable, "-m", "pip", "install", "-q", DRAKE_PIP_SPEC])
-            os.environ["GCS_DRAKE_REEXEC"] = "2"
-            os.execv(py, [py, os.path.abspath(__file__)] + argv)
-    if os.environ.get("GCS_DRAKE_REEXEC"):
-        sys.exit(f"re-exec into {venv} did not land inside it (sys.prefix={sys.prefix})")
-    if not os.path.exists(py):
-        log(f"[venv] creating {venv} and installing {DRAKE_PIP_SPEC} (about 15 s, 430 MB)")
-        os.makedirs(os.path.dirname(venv), exist_ok=True)
-        base = shutil.which("python3") or sys.executable
-        subprocess.check_call([base, "-m", "venv", venv])
-        subprocess.check_call([py, "-m", "pip", "install", "-q", DRAKE_PIP_SPEC])
-    os.environ["GCS_DRAKE_REEXEC"] = "1"
-    os.execv(py, [py, os.path.abspath(__file__)] + argv)
+from drake_venv import DEFAULT_VENV, DRAKE_PIP_SPEC, ensure_drake_venv, venv_dir  # noqa: E402,F401
 
 
 # --------------------------------------------------------------------------------------------------
@@ -522,7 +490,7 @@ def main(argv):
     if args.reps < 1 or args.random < 0:
         ap.error("--reps must be >= 1 and --random >= 0")
 
-    ensure_drake_venv(argv)
+    ensure_drake_venv(__file__, argv)
 
     with open(os.path.join(args.data, "drake_reference.json")) as f:
         reference = json.load(f)["configurations"]

@@ -667,7 +667,7 @@ pub fn refine_all(
         let mut s = settings.clone();
         s.time_limit_s -= start.elapsed().as_secs_f64();
         // Only with most of the budget left: a continuation is a long run.
-        if s.time_limit_s > 0.5 * settings.time_limit_s {
+        if !settings.time_limit_s.is_finite() || s.time_limit_s > 0.5 * settings.time_limit_s {
             let r = refine_path(&ctx, paths[i].0, &out[i].values, &s, tight, &|_, _| false);
             let prev = &out[i];
             let status = format!("{}; continued: {}", prev.status, r.status);
