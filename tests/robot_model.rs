@@ -192,3 +192,47 @@ fn robot_check_prints_json() {
     let e = String::from_utf8_lossy(&bad.stderr);
     assert!(e.contains("2 values given") && e.contains("7 coordinates"), "{e}");
 }
+
+#[test]
+fn mesh_collision_geometry_is_loaded_as_its_convex_hull() {
+    let dir = std::env::temp_dir().join(format!("gcs-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("meshes")).unwrap();
+    // A unit cube [0, 1]³ as OBJ vertices (faces are not needed for a hull) and as ASCII STL.
+    let corners: Vec<[f64; 3]> =
+        (0..8).map(|i| [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64]).collect();
+    let obj: String = corners.iter().map(|c| format!("v {} {} {}\n", c[0], c[1], c[2])).collect();
+    std::fs::write(dir.join("meshes/cube.obj"), obj).unwrap();
+    let stl: String = std::iter::once("solid cube\n".to_string())
+        .chain(corners.chunks(2).map(|p| {
+            format!(
+                "facet normal 0 0 1\nouter loop\nvertex {} {} {}\nvertex {} {} {}\nvertex 0 0 0\nendloop\nendfacet\n",
+                p[0][0], p[0][1], p[0][2], p[1][0], p[1][1], p[1][2]
+            )
+        }))
+        .chain(std::iter::once("endsolid cube\n".to_string()))
+        .collect();
+    std::fs::write(dir.join("meshes/cube.stl"), stl).unwrap();
+    for file in ["package://testpkg/meshes/cube.obj", "package://testpkg/meshes/cube.stl"] {
+        let urdf = format!(
+            r#"<robot name="m"><link name="a"/><link name="b"><collision><geometry><mesh filename="{file}" scale="0.2 0.2 0.2"/></geometry></collision></link>
+            <joint name="j" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>"#
+        );
+        let m = RobotModel::from_urdf_str(&urdf).unwrap();
+        let scene = SceneFile::parse(
+            r#"{"format": "gcs-planner/scene@1", "obstacles": [{"name": "ball", "shape": {"sphere": {"radius": 0.1}}, "pose": {"xyz": [0.5, 0.1, 0.1]}}]}"#,
+            "inline",
+        )
+        .unwrap();
+        let mut meshes = MeshResolver::default();
+        let missing = RobotScene::new(m.clone(), &scene, &meshes).err().expect("unresolved mesh").to_string();
+        assert!(missing.contains("cube"), "{missing}");
+        meshes.packages.insert("testpkg".into(), dir.clone());
+        let s = RobotScene::new(m, &scene, &meshes).unwrap();
+        // Cube [0, 0.2]³ at x = q; ball at x = 0.5 with radius 0.1: distance 0.5 − 0.1 − (q + 0.2).
+        for q in [0.0, 0.1, 0.25] {
+            let (d, _) = s.closest(&[q]).unwrap();
+            let d = d.unwrap().distance;
+            assert!((d - (0.2 - q)).abs() < 1e-6, "{file} q={q}: {d}");
+        }
+    }
+}
