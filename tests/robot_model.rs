@@ -224,7 +224,7 @@ fn mesh_collision_geometry_is_loaded_as_its_convex_hull() {
         )
         .unwrap();
         let mut meshes = MeshResolver::default();
-        let missing = RobotScene::new(m.clone(), &scene, &meshes).err().expect("unresolved mesh").to_string();
+        let missing = RobotScene::new(m.clone(), &scene, &meshes).expect_err("unresolved mesh").to_string();
         assert!(missing.contains("cube"), "{missing}");
         meshes.packages.insert("testpkg".into(), dir.clone());
         let s = RobotScene::new(m, &scene, &meshes).unwrap();
