@@ -19,6 +19,7 @@ import argparse
 import csv
 import json
 import os
+from math import comb
 import subprocess
 import sys
 import tempfile
@@ -69,7 +70,7 @@ def run(name, problem, out_dir):
     }
 
 
-def gripper_position(traj, t_query, out_dir):
+def gripper_position(traj, t_query):
     """Gripper-body position of the trajectory at time t (via `robot check`)."""
     tr = json.load(open(traj))
     for seg in tr["segments"]:
@@ -77,7 +78,6 @@ def gripper_position(traj, t_query, out_dir):
             s = (t_query - seg["t_start"]) / seg["duration"]
             cps = seg["control_points"]
             d = len(cps) - 1
-            from math import comb
             q = [sum(comb(d, c) * s ** c * (1 - s) ** (d - c) * cps[c][j] for c in range(d + 1)) for j in range(7)]
             out = subprocess.run([BIN, "robot", "check", "--urdf", os.path.join(REPO, "urdf", "iiwa14.urdf"),
                                   "--scene", os.path.join(REPO, "config", "iiwa_scene.json"),
@@ -116,7 +116,7 @@ def main():
         # A third of the way from LB to RB, away from the shelf milestones.
         t0, t1 = leg4[0]["t_start"], leg4[-1]["t_start"] + leg4[-1]["duration"]
         t_mid = t0 + (t1 - t0) / 3.0
-        p, _ = gripper_position(base["traj"], t_mid, out_dir)
+        p, _ = gripper_position(base["traj"], t_mid)
         sc = json.load(open(scene))
         sc["obstacles"].append({"name": "fallen_bin", "shape": {"box": {"size": [0.2, 0.2, 0.1]}},
                                 "pose": {"xyz": [p[0], p[1], p[2] - 0.01 - 0.05]}})

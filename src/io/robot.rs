@@ -174,7 +174,7 @@ pub(crate) fn robot_setup(
         }
         tasks.push(task);
     }
-    let setup = RobotSetup {
+    let mut setup = RobotSetup {
         scene: Arc::new(scene),
         min_distance,
         self_collision: f.self_collision.unwrap_or(false),
@@ -187,7 +187,6 @@ pub(crate) fn robot_setup(
         tasks,
         released: Vec::new(),
     };
-    let mut setup = setup;
     for (path, ti, goal) in ik_goals {
         let gi = setup.tasks[ti].subgraph;
         let points = ik_surrogate(&path, &setup, ti, subgraphs, connections)?;

@@ -94,6 +94,8 @@ pub struct RobotScene {
     pub frames: BTreeMap<String, (usize, Isometry3<f64>)>,
     /// Checked robot-scene pairs, then checked self pairs, in a fixed order.
     pub pairs: Vec<Pair>,
+    /// Per obstacle: parry pose and bounding-sphere centre (they never move).
+    obstacle_poses: Vec<(Pose, Vector3<f64>)>,
 }
 
 impl std::fmt::Debug for RobotScene {
@@ -164,8 +166,8 @@ fn place(
     Ok(PlacedShape { name, shape, local, center, radius: bs.radius })
 }
 
-/// A shape of one side of a pair, posed: shape, world pose, bounding-sphere centre.
-type PosedShape<'a> = (&'a PlacedShape, Pose, Vector3<f64>);
+/// One side of a pair: its shapes and their world poses and bounding-sphere centres.
+type Side<'a> = (&'a [PlacedShape], &'a [(Pose, Vector3<f64>)]);
 
 /// Signed distance (m), witness points on a and b (world), unit normal a → b.
 type ShapeDistance = (f64, Vector3<f64>, Vector3<f64>, Vector3<f64>);
@@ -206,8 +208,7 @@ impl RobotScene {
             let mut shapes = Vec::new();
             for s in &a.shapes {
                 let owner = format!("attachment '{}' shape '{}'", a.name, s.name);
-                let spec = s.shape.to_spec(&owner)?;
-                shapes.push(place(s.name.clone(), &owner, &spec, &s.pose.to_isometry(&owner)?, meshes)?);
+                shapes.push(place(s.name.clone(), &owner, &s.shape, &s.pose.to_isometry(&owner)?, meshes)?);
             }
             bodies.push(Body { name: a.name.clone(), link, shapes });
         }
@@ -217,8 +218,7 @@ impl RobotScene {
             if !names.insert(o.name.clone()) {
                 return Err(RobotError::Scene(format!("{owner}: the name is already taken")));
             }
-            let spec = o.shape.to_spec(&owner)?;
-            obstacles.push(place(o.name.clone(), &owner, &spec, &o.pose.to_isometry(&owner)?, meshes)?);
+            obstacles.push(place(o.name.clone(), &owner, &o.shape, &o.pose.to_isometry(&owner)?, meshes)?);
         }
         let mut frames = BTreeMap::new();
         for (name, f) in &scene.frames {
@@ -301,7 +301,8 @@ impl RobotScene {
                 pairs.push(Pair { a, b, self_pair: true });
             }
         }
-        Ok(RobotScene { model, bodies, obstacles, frames, pairs })
+        let obstacle_poses = obstacles.iter().map(|o| (to_parry(&o.local), o.center)).collect();
+        Ok(RobotScene { model, bodies, obstacles, frames, pairs, obstacle_poses })
     }
 
     /// World poses of every shape at `q` (checked).
@@ -327,15 +328,13 @@ impl RobotScene {
         Posed { bodies, kinematics }
     }
 
-    /// World poses of the shapes of `pair`'s two sides.
-    fn sides<'a>(&'a self, posed: &'a Posed, p: &Pair) -> (Vec<PosedShape<'a>>, Vec<PosedShape<'a>>) {
-        let a =
-            self.bodies[p.a].shapes.iter().zip(&posed.bodies[p.a]).map(|(s, (x, c))| (s, *x, *c)).collect();
+    /// The two sides of `pair` at `posed`.
+    fn sides<'a>(&'a self, posed: &'a Posed, p: &Pair) -> (Side<'a>, Side<'a>) {
+        let a = (&self.bodies[p.a].shapes[..], &posed.bodies[p.a][..]);
         let b = if p.self_pair {
-            self.bodies[p.b].shapes.iter().zip(&posed.bodies[p.b]).map(|(s, (x, c))| (s, *x, *c)).collect()
+            (&self.bodies[p.b].shapes[..], &posed.bodies[p.b][..])
         } else {
-            let o = &self.obstacles[p.b];
-            vec![(o, to_parry(&o.local), o.center)]
+            (std::slice::from_ref(&self.obstacles[p.b]), std::slice::from_ref(&self.obstacle_poses[p.b]))
         };
         (a, b)
     }
@@ -343,15 +342,12 @@ impl RobotScene {
     /// True when `pair` penetrates at `posed` (touching is not a collision).
     pub fn pair_collides(&self, posed: &Posed, pair: &Pair) -> bool {
         let (a, b) = self.sides(posed, pair);
-        for (sa, xa, ca) in &a {
-            for (sb, xb, cb) in &b {
-                if (ca - cb).norm() >= sa.radius + sb.radius {
-                    continue;
-                }
-                if let Some(d) = shape_distance(xa, sa, xb, sb) {
-                    if d.0 < 0.0 {
-                        return true;
-                    }
+        for (sa, (xa, ca)) in a.0.iter().zip(a.1) {
+            for (sb, (xb, cb)) in b.0.iter().zip(b.1) {
+                if (ca - cb).norm() < sa.radius + sb.radius
+                    && shape_distance(xa, sa, xb, sb).is_some_and(|d| d.0 < 0.0)
+                {
+                    return true;
                 }
             }
         }
@@ -377,8 +373,8 @@ impl RobotScene {
         let (a, b) = self.sides(posed, pair);
         let mut best = PairDistance { pair: *pair, distance: f64::INFINITY, witness: None };
         let mut bound = f64::INFINITY;
-        for (ia, (sa, xa, ca)) in a.iter().enumerate() {
-            for (ib, (sb, xb, cb)) in b.iter().enumerate() {
+        for (ia, (sa, (xa, ca))) in a.0.iter().zip(a.1).enumerate() {
+            for (ib, (sb, (xb, cb))) in b.0.iter().zip(b.1).enumerate() {
                 let lb = (ca - cb).norm() - sa.radius - sb.radius;
                 if lb > cutoff.min(best.distance) {
                     bound = bound.min(lb);
@@ -393,34 +389,37 @@ impl RobotScene {
                 }
             }
         }
-        if best.witness.is_none() || bound < best.distance {
-            // Nothing within the cutoff: report the bound (a valid lower bound of every pair).
-            if best.witness.is_none() {
-                best.distance = bound;
+        if best.witness.is_none() {
+            // Nothing within the cutoff: the bound holds for every shape pair.
+            best.distance = bound;
+        }
+        best
+    }
+
+    /// The closest of `pairs` at `posed` (exact; pairs prune each other by bounding spheres).
+    pub fn closest_of<'p>(
+        &self,
+        posed: &Posed,
+        pairs: impl IntoIterator<Item = &'p Pair>,
+    ) -> Option<PairDistance> {
+        let mut best: Option<PairDistance> = None;
+        for p in pairs {
+            let cutoff = best.as_ref().map_or(f64::INFINITY, |b| b.distance);
+            let d = self.pair_distance(posed, p, cutoff);
+            if d.witness.is_some() && d.distance < cutoff {
+                best = Some(d);
             }
         }
         best
     }
 
-    /// Signed distances of every checked pair at `posed`, in [`Self::pairs`] order (see
-    /// [`Self::pair_distance`] for `cutoff`).
-    pub fn distances(&self, posed: &Posed, cutoff: f64, out: &mut Vec<PairDistance>) {
-        out.extend(self.pairs.iter().map(|p| self.pair_distance(posed, p, cutoff)));
-    }
-
     /// The closest robot-scene pair and the closest self pair at `q` (exact).
     pub fn closest(&self, q: &[f64]) -> Result<(Option<PairDistance>, Option<PairDistance>), RobotError> {
         let posed = self.pose(q)?;
-        let mut best: (Option<PairDistance>, Option<PairDistance>) = (None, None);
-        for p in &self.pairs {
-            let slot = if p.self_pair { &mut best.1 } else { &mut best.0 };
-            let cutoff = slot.as_ref().map_or(f64::INFINITY, |b| b.distance);
-            let d = self.pair_distance(&posed, p, cutoff);
-            if d.witness.is_some() && d.distance < cutoff {
-                *slot = Some(d);
-            }
-        }
-        Ok(best)
+        Ok((
+            self.closest_of(&posed, self.pairs.iter().filter(|p| !p.self_pair)),
+            self.closest_of(&posed, self.pairs.iter().filter(|p| p.self_pair)),
+        ))
     }
 
     /// ∂distance/∂q of `d` (zero without a witness).

@@ -34,6 +34,14 @@ pub enum RobotError {
         /// What is unsupported.
         why: String,
     },
+    /// A joint's position limits are not a finite interval.
+    #[error("URDF joint '{joint}' limit: {why}")]
+    BadLimit {
+        /// The joint.
+        joint: String,
+        /// What is wrong, with the values.
+        why: String,
+    },
     /// A non-finite or out-of-range number.
     #[error("{field}: {value} {why}")]
     BadNumber {

@@ -18,7 +18,7 @@ pub struct Kinematics {
     /// Per coordinate: true for rotations.
     revolute: Vec<bool>,
     /// Per link: the coordinates that move it, root side first.
-    link_coordinates: Vec<Vec<usize>>,
+    link_coordinates: std::sync::Arc<Vec<Vec<usize>>>,
 }
 
 /// Forward kinematics of `model` at `q` (checked: one finite value per coordinate).
@@ -31,13 +31,11 @@ pub fn forward_kinematics(model: &RobotModel, q: &[f64]) -> Result<Kinematics, R
 pub fn fk(model: &RobotModel, q: &[f64]) -> Kinematics {
     let n = model.dof();
     let mut link_poses = vec![Isometry3::identity(); model.links.len()];
-    let mut link_coordinates = vec![Vec::new(); model.links.len()];
     let mut axes = vec![Vector3::zeros(); n];
     let mut origins = vec![Vector3::zeros(); n];
     let mut revolute = vec![false; n];
     for j in &model.joints {
         let mut x = link_poses[j.parent] * j.origin;
-        let mut coords = link_coordinates[j.parent].clone();
         for c in j.coordinates.clone() {
             let m = &model.coordinates[c].motion;
             let (axis, rev) = match m {
@@ -48,12 +46,10 @@ pub fn fk(model: &RobotModel, q: &[f64]) -> Kinematics {
             origins[c] = x.translation.vector;
             revolute[c] = rev;
             x *= m.transform(q[c]);
-            coords.push(c);
         }
         link_poses[j.child] = x;
-        link_coordinates[j.child] = coords;
     }
-    Kinematics { link_poses, axes, origins, revolute, link_coordinates }
+    Kinematics { link_poses, axes, origins, revolute, link_coordinates: model.link_coordinates().clone() }
 }
 
 impl Kinematics {

@@ -89,8 +89,11 @@ pub struct Joint {
     pub coordinates: std::ops::Range<usize>,
 }
 
-/// A collision shape (m), centred at its frame's origin.
-#[derive(Debug, Clone, PartialEq)]
+/// A collision shape (m), centred at its frame's origin. In scene files:
+/// `{"box": {"size": [x, y, z]}}`, `{"sphere": {"radius": r}}`, `{"cylinder": {…}}`,
+/// `{"capsule": {…}}`, `{"mesh": {"filename": …, "scale": [1, 1, 1]}}`.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ShapeSpec {
     /// Full side lengths along x, y, z.
     Box {
@@ -121,8 +124,13 @@ pub enum ShapeSpec {
         /// The file name as written (`package://`, `file://` or a path).
         filename: String,
         /// Scale per axis.
+        #[serde(default = "unit_scale")]
         scale: [f64; 3],
     },
+}
+
+fn unit_scale() -> [f64; 3] {
+    [1.0; 3]
 }
 
 impl ShapeSpec {
@@ -202,6 +210,8 @@ pub struct RobotModel {
     pub root: usize,
     /// Drake collision filter groups of the URDF.
     pub filter_groups: Vec<FilterGroup>,
+    /// Per link: the coordinates that move it, root side first (fixed by the tree).
+    link_coordinates: std::sync::Arc<Vec<Vec<usize>>>,
 }
 
 fn pose(field: &str, p: &urdf_rs::Pose) -> Result<Isometry3<f64>, RobotError> {
@@ -368,7 +378,21 @@ impl RobotModel {
             joints[k].coordinates = first..coordinates.len();
             links[raw[ji].1].parent_joint = Some(k);
         }
-        let model = RobotModel { name: robot.name.clone(), links, joints, coordinates, root, filter_groups };
+        let mut link_coordinates = vec![Vec::new(); links.len()];
+        for j in &joints {
+            let mut c = link_coordinates[j.parent].clone();
+            c.extend(j.coordinates.clone());
+            link_coordinates[j.child] = c;
+        }
+        let model = RobotModel {
+            name: robot.name.clone(),
+            links,
+            joints,
+            coordinates,
+            root,
+            filter_groups,
+            link_coordinates: std::sync::Arc::new(link_coordinates),
+        };
         for g in &model.filter_groups {
             for m in &g.members {
                 model.link(m).map_err(|_| {
@@ -397,21 +421,9 @@ impl RobotModel {
         self.coordinates.iter().map(|c| c.name.clone()).collect()
     }
 
-    /// The joint chain from the root to `link` (joint indices, root side first).
-    pub fn chain(&self, link: usize) -> Vec<usize> {
-        let mut out = Vec::new();
-        let mut l = link;
-        while let Some(j) = self.links[l].parent_joint {
-            out.push(j);
-            l = self.joints[j].parent;
-        }
-        out.reverse();
-        out
-    }
-
-    /// True when `link` is welded to the root (only fixed joints between them).
-    pub fn is_welded_to_root(&self, link: usize) -> bool {
-        self.chain(link).iter().all(|&j| self.joints[j].kind == JointKind::Fixed)
+    /// Per link: the coordinates that move it, root side first.
+    pub fn link_coordinates(&self) -> &std::sync::Arc<Vec<Vec<usize>>> {
+        &self.link_coordinates
     }
 
     /// Checks that `q` has one finite entry per coordinate.
@@ -470,10 +482,9 @@ fn add_coordinates(j: &urdf_rs::Joint, k: usize, out: &mut Vec<Coordinate>) -> R
     };
     let limited = || -> Result<(f64, f64), RobotError> {
         if !(l.lower.is_finite() && l.upper.is_finite() && l.lower <= l.upper) {
-            return Err(RobotError::BadNumber {
-                field: format!("joint '{}' limit", j.name),
-                value: format!("[{}, {}]", l.lower, l.upper),
-                why: "must be a finite interval with lower ≤ upper".into(),
+            return Err(RobotError::BadLimit {
+                joint: j.name.clone(),
+                why: format!("[{}, {}] must be a finite interval with lower ≤ upper", l.lower, l.upper),
             });
         }
         Ok((l.lower, l.upper))

@@ -28,63 +28,6 @@ use std::path::Path;
 /// The format tag of scene files.
 pub const SCENE_FORMAT: &str = "gcs-planner/scene@1";
 
-/// A shape as written in a scene file.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
-pub enum ShapeFile {
-    /// `{"box": {"size": [x, y, z]}}`.
-    Box {
-        /// Full side lengths (m).
-        size: [f64; 3],
-    },
-    /// `{"sphere": {"radius": r}}`.
-    Sphere {
-        /// Radius (m).
-        radius: f64,
-    },
-    /// `{"cylinder": {"radius": r, "length": l}}` along z.
-    Cylinder {
-        /// Radius (m).
-        radius: f64,
-        /// Full length (m).
-        length: f64,
-    },
-    /// `{"capsule": {"radius": r, "length": l}}` along z.
-    Capsule {
-        /// Radius (m).
-        radius: f64,
-        /// Length between the cap centres (m).
-        length: f64,
-    },
-    /// `{"mesh": {"filename": "package://…", "scale": [1, 1, 1]}}`, used as its convex hull.
-    Mesh {
-        /// File name (`package://`, `file://` or a path).
-        filename: String,
-        /// Scale per axis.
-        #[serde(default = "unit_scale")]
-        scale: [f64; 3],
-    },
-}
-
-fn unit_scale() -> [f64; 3] {
-    [1.0; 3]
-}
-
-impl ShapeFile {
-    /// The shape, checked.
-    pub fn to_spec(&self, owner: &str) -> Result<ShapeSpec, RobotError> {
-        let s = match self.clone() {
-            ShapeFile::Box { size } => ShapeSpec::Box { size },
-            ShapeFile::Sphere { radius } => ShapeSpec::Sphere { radius },
-            ShapeFile::Cylinder { radius, length } => ShapeSpec::Cylinder { radius, length },
-            ShapeFile::Capsule { radius, length } => ShapeSpec::Capsule { radius, length },
-            ShapeFile::Mesh { filename, scale } => ShapeSpec::Mesh { filename, scale },
-        };
-        s.validate(owner)?;
-        Ok(s)
-    }
-}
-
 /// A pose as written in a scene file.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -142,7 +85,7 @@ pub struct ShapeEntry {
     /// Unique name.
     pub name: String,
     /// The shape.
-    pub shape: ShapeFile,
+    pub shape: ShapeSpec,
     /// Its pose.
     #[serde(default)]
     pub pose: PoseFile,

@@ -51,15 +51,12 @@ impl RobotSetup {
     /// `self_collision`), exact, with the pair.
     pub fn clearance(&self, q: &[f64]) -> Option<PairDistance> {
         let posed = self.scene.pose_unchecked(q);
-        let mut best: Option<PairDistance> = None;
-        for p in self.scene.pairs.iter().filter(|p| self.self_collision || !p.self_pair) {
-            let cutoff = best.as_ref().map_or(f64::INFINITY, |b| b.distance);
-            let d = self.scene.pair_distance(&posed, p, cutoff);
-            if d.witness.is_some() && d.distance < cutoff {
-                best = Some(d);
-            }
-        }
-        best
+        self.scene.closest_of(&posed, self.checked_pairs())
+    }
+
+    /// The pairs its distance rows cover: robot-scene, and self pairs with `self_collision`.
+    fn checked_pairs(&self) -> impl Iterator<Item = &crate::robot::Pair> {
+        self.scene.pairs.iter().filter(|p| self.self_collision || !p.self_pair)
     }
 }
 
@@ -68,7 +65,7 @@ impl DistanceModel for RobotSetup {
         let Some(d_min) = self.min_distance else { return };
         let posed = self.scene.pose_unchecked(q.as_slice());
         let cutoff = d_min + self.influence_m;
-        for p in self.scene.pairs.iter().filter(|p| self.self_collision || !p.self_pair) {
+        for p in self.checked_pairs() {
             let d = self.scene.pair_distance(&posed, p, cutoff);
             let gradient = self.scene.gradient(&posed, &d);
             out.push(DistanceSample { distance: d.distance, gradient });

@@ -36,6 +36,9 @@ pub enum JointsError {
         /// Its kind.
         kind: String,
     },
+    /// The robot model refused the URDF (loop, missing link, bad geometry, mimic joint, …).
+    #[error("robot_description: {0}")]
+    Model(String),
     /// A missing or invalid limit.
     #[error("robot_description: joint `{name}`: {why}")]
     BadLimit {
@@ -74,11 +77,16 @@ impl JointLimits {
     }
 }
 
-/// The movable joints of the URDF `text`. Mimic, floating and planar joints are refused
-/// with a clear error (the robot model of a later milestone handles them).
+/// The movable joints of the URDF `text`, read by the robot model
+/// ([`RobotModel`](crate::robot::RobotModel)). The node plans only for revolute, continuous and
+/// prismatic joints with a velocity limit: planar and floating joints are refused here.
 pub fn joint_limits_from_urdf(text: &str) -> Result<JointLimits, JointsError> {
-    use urdf_rs::JointType as J;
-    let robot = urdf_rs::read_from_string(text).map_err(|e| JointsError::Parse(one_line(&e.to_string())))?;
+    use crate::robot::{JointKind, RobotError, RobotModel};
+    let model = RobotModel::from_urdf_str(text).map_err(|e| match e {
+        RobotError::Urdf(m) => JointsError::Parse(m),
+        RobotError::BadLimit { joint, why } => JointsError::BadLimit { name: joint, why },
+        other => JointsError::Model(other.to_string()),
+    })?;
     let mut out = JointLimits {
         names: Vec::new(),
         lower: Vec::new(),
@@ -86,50 +94,29 @@ pub fn joint_limits_from_urdf(text: &str) -> Result<JointLimits, JointsError> {
         velocity: Vec::new(),
         acceleration: Vec::new(),
     };
-    for j in &robot.joints {
-        let kind = match j.joint_type {
-            J::Fixed => continue,
-            J::Revolute | J::Prismatic | J::Continuous => &j.joint_type,
-            ref other => {
-                return Err(JointsError::Unsupported { name: j.name.clone(), kind: format!("{other:?}") });
-            }
-        };
-        if j.mimic.is_some() {
-            return Err(JointsError::Unsupported { name: j.name.clone(), kind: "a mimic joint".into() });
+    for j in &model.joints {
+        if matches!(j.kind, JointKind::Planar | JointKind::Floating) {
+            return Err(JointsError::Unsupported { name: j.name.clone(), kind: format!("{:?}", j.kind) });
         }
-        let l = &j.limit;
-        let bad = |why: String| JointsError::BadLimit { name: j.name.clone(), why };
-        let (lower, upper) = match kind {
-            J::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
-            _ => {
-                if !(l.lower.is_finite() && l.upper.is_finite() && l.lower < l.upper) {
-                    return Err(bad(format!(
-                        "position limits [{}, {}] are not a finite interval",
-                        l.lower, l.upper
-                    )));
-                }
-                (l.lower, l.upper)
-            }
-        };
-        if !(l.velocity.is_finite() && l.velocity > 0.0) {
-            return Err(bad(format!("velocity limit {} must be finite and > 0", l.velocity)));
+    }
+    for c in &model.coordinates {
+        let bad = |why: String| JointsError::BadLimit { name: c.name.clone(), why };
+        if !c.continuous && c.lower >= c.upper {
+            return Err(bad(format!("position limits [{}, {}] are not an interval", c.lower, c.upper)));
         }
-        let acceleration =
-            if l.acceleration.is_finite() && l.acceleration > 0.0 { l.acceleration } else { f64::INFINITY };
-        out.names.push(j.name.clone());
-        out.lower.push(lower);
-        out.upper.push(upper);
-        out.velocity.push(l.velocity);
-        out.acceleration.push(acceleration);
+        if !c.velocity.is_finite() {
+            return Err(bad("velocity limit is missing or not > 0 (must be finite and > 0)".into()));
+        }
+        out.names.push(c.name.clone());
+        out.lower.push(c.lower);
+        out.upper.push(c.upper);
+        out.velocity.push(c.velocity);
+        out.acceleration.push(c.acceleration);
     }
     if out.is_empty() {
         return Err(JointsError::NoJoints);
     }
     Ok(out)
-}
-
-fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 #[cfg(test)]

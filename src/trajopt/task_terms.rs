@@ -7,7 +7,7 @@ use super::layout::Layout;
 use crate::bezier::BezierCurve;
 use crate::nonlinear::{LinearizedRow, RowKind};
 use crate::robot::RobotSetup;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 /// Step of the central differences (in control-point units, rad or m; relative for h).
 const FD_STEP: f64 = 1e-6;
@@ -45,7 +45,7 @@ impl TaskTerm {
             let h = x[l.h()].max(1e-9);
             let qd = curve.derivative(1).eval(self.s) / h;
             let qdd =
-                if l.order >= 2 { curve.derivative(2).eval(self.s) / (h * h) } else { qd.clone() * 0.0 };
+                if l.order >= 2 { curve.derivative(2).eval(self.s) / (h * h) } else { DVector::zeros(l.n) };
             t.rows(&robot.scene, q.as_slice(), Some(&qd), Some(&qdd), out);
         } else {
             t.rows(&robot.scene, q.as_slice(), None, None, out);

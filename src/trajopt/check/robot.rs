@@ -97,7 +97,7 @@ impl Checker<'_> {
                 let qdd = if seg.curve.order() >= 2 {
                     seg.curve.derivative(2).eval(s) / (h * h)
                 } else {
-                    &qd * 0.0
+                    DVector::zeros(q.len())
                 };
                 t.rows(&robot.scene, q.as_slice(), Some(&qd), Some(&qdd), &mut rows);
                 let worst = rows.iter().copied().fold(f64::NEG_INFINITY, f64::max);
