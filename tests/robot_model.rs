@@ -227,7 +227,7 @@ fn mesh_collision_geometry_is_loaded_as_its_convex_hull() {
         let missing = RobotScene::new(m.clone(), &scene, &meshes).expect_err("unresolved mesh").to_string();
         assert!(missing.contains("cube"), "{missing}");
         meshes.packages.insert("testpkg".into(), dir.clone());
-        let s = RobotScene::new(m, &scene, &meshes).unwrap();
+        let s = RobotScene::new(m.clone(), &scene, &meshes).unwrap();
         // Cube [0, 0.2]³ at x = q; ball at x = 0.5 with radius 0.1: distance 0.5 − 0.1 − (q + 0.2).
         for q in [0.0, 0.1, 0.25] {
             let (d, _) = s.closest(&[q]).unwrap();
@@ -235,4 +235,14 @@ fn mesh_collision_geometry_is_loaded_as_its_convex_hull() {
             assert!((d - (0.2 - q)).abs() < 1e-6, "{file} q={q}: {d}");
         }
     }
+    // A flat mesh (all vertices in z = 0) has no volume: refused, not checked.
+    std::fs::write(dir.join("meshes/cube.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0.5 0.5 0\n").unwrap();
+    let urdf = r#"<robot name="m"><link name="a"/><link name="b"><collision><geometry><mesh filename="package://testpkg/meshes/cube.obj"/></geometry></collision></link>
+        <joint name="j" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>"#;
+    let mut meshes = MeshResolver::default();
+    meshes.packages.insert("testpkg".into(), dir.clone());
+    let e = RobotScene::new(RobotModel::from_urdf_str(urdf).unwrap(), &SceneFile::empty(), &meshes)
+        .expect_err("flat mesh")
+        .to_string();
+    assert!(e.contains("degenerate"), "{e}");
 }

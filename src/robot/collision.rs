@@ -143,10 +143,16 @@ fn build_shape(
             let path = meshes.resolve(filename)?;
             let points: Vec<Vector> =
                 read_vertices(&path, *scale)?.iter().map(|p| Vector::new(p[0], p[1], p[2])).collect();
-            let hull = SharedShape::convex_hull(&points).ok_or_else(|| RobotError::BadGeometry {
+            let degenerate = || RobotError::BadGeometry {
                 owner: owner.to_string(),
                 why: format!("the convex hull of {} is degenerate (flat or a single point)", path.display()),
-            })?;
+            };
+            let hull = SharedShape::convex_hull(&points).ok_or_else(degenerate)?;
+            // parry accepts coplanar points; a hull without volume cannot be checked.
+            let extent = points.iter().fold(0.0_f64, |m, p| m.max(p.abs().max_element()));
+            if hull.mass_properties(1.0).mass() <= 1e-12 * extent.powi(3).max(f64::MIN_POSITIVE) {
+                return Err(degenerate());
+            }
             (hull, Isometry3::identity())
         }
     })
