@@ -11,6 +11,9 @@ Builds problem files from ../shared/benchmarks/iiwa_tour_{gcs,ngcs}.json with a 
   fallen_bin      NGCS tour with a box (a fallen bin) that the regions don't know, placed on the
                   NGCS tour's path in leg 4, + minimum distance 0.01 m (thesis 4.3.2)
   fallen_bin_free the same scene without minimum-distance constraints (what the regions alone do)
+  task_goal_ik    right bin -> above the shelf (gripper at (0.75, 0, 0.9)), planned to an IK
+                  solution of position and orientation (thesis 4.3.1, Figure 4.6b)
+  task_goal_joint the same goal as a task-space position constraint planned jointly (4.6c)
 Prints a markdown table: status, trajectory duration, solve time, peak |q''|/limit, clearance at
 1 ms samples (the checker's), and writes each trajectory's SVG (joint velocities and
 accelerations) next to the problem files.
@@ -125,6 +128,23 @@ def main():
         print(f"fallen bin at {[round(v, 3) for v in (p[0], p[1], p[2] - 0.06)]} (t = {t_mid:.2f} s of tour_ngcs)", file=sys.stderr)
         results.append(run("fallen_bin_free", {**ngcs, "robot": robot(fallen)}, out_dir))
         results.append(run("fallen_bin", {**ngcs, "robot": robot(fallen, 0.01)}, out_dir))
+    milestones = json.load(open(os.path.join(BENCH, "..", "data", "iiwa", "milestones.json")))["milestones_iris_seeds"]
+    for name, goal in [("task_goal_ik", "ik"), ("task_goal_joint", "task")]:
+        if not want(name):
+            continue
+        free = dict(ngcs["subgraphs"][5], name="free")  # leg5_RB_AS: the 9 regions, limits, C2
+        task = {"subgraph": "goal", "frame": "gripper_body", "goal": goal,
+                "position": {"point": milestones["AS"]["ee_target_xyz"], "tolerance": 0.005}}
+        if goal == "ik":
+            task["orientation"] = {"rpy": milestones["AS"]["ee_target_rpy"], "tolerance": 0.01}
+        problem = {"format": "gcs-planner/problem@1", "dimension": 7,
+                   "subgraphs": [{"name": "start", "order": 0, "regions": [{"point": milestones["RB"]["q"]}]}, free,
+                                 {"name": "goal", "order": 0, "regions": [{"point": milestones["AS"]["q"]}]}],
+                   "connections": [{"from": "start", "to": "free", "zero_derivatives": 2},
+                                   {"from": "free", "to": "goal", "zero_derivatives": 2}],
+                   "source": "start", "target": "goal", "solver": ngcs["solver"],
+                   "robot": {**robot(scene), "task_space": [task]}}
+        results.append(run(name, problem, out_dir))
     print(f"results in {out_dir}\n")
     print("| problem | status | check | duration s | solve s | peak abs(q'')/limit | clearance at 1 ms, m | clearance at samples, m |")
     print("|---|---|---|---:|---:|---:|---:|---:|")

@@ -155,3 +155,55 @@ fn bad_robot_sections_are_refused_with_the_field() {
         assert!(e.contains(want), "{name}: {e}");
     }
 }
+
+/// Thesis 4.3.1: from the right bin to a position above the shelf, planned to an IK solution
+/// (position and orientation) or jointly with the task-space position constraint.
+fn iiwa_to_task_goal(goal: &str) -> Option<Value> {
+    let tour: Value = serde_json::from_str(&std::fs::read_to_string(repo("../shared/benchmarks/iiwa_tour_ngcs.json")).ok()?).ok()?;
+    let m: Value = serde_json::from_str(&std::fs::read_to_string(repo("../shared/data/iiwa/milestones.json")).ok()?).ok()?;
+    let seeds = &m["milestones_iris_seeds"];
+    let mut free = tour["subgraphs"][5].clone(); // leg5_RB_AS: the 9 regions, limits, C²
+    free["name"] = json!("free");
+    let mut task = json!({"subgraph": "goal", "frame": "gripper_body", "goal": goal,
+                          "position": {"point": seeds["AS"]["ee_target_xyz"], "tolerance": 0.005}});
+    if goal == "ik" {
+        task["orientation"] = json!({"rpy": seeds["AS"]["ee_target_rpy"], "tolerance": 0.01});
+    }
+    Some(json!({
+        "format": "gcs-planner/problem@1", "dimension": 7,
+        "subgraphs": [{"name": "start", "order": 0, "regions": [{"point": seeds["RB"]["q"]}]}, free,
+                      {"name": "goal", "order": 0, "regions": [{"point": seeds["AS"]["q"]}]}],
+        "connections": [{"from": "start", "to": "free", "zero_derivatives": 2}, {"from": "free", "to": "goal", "zero_derivatives": 2}],
+        "source": "start", "target": "goal", "solver": tour["solver"],
+        "robot": {"urdf": repo("urdf/iiwa14.urdf"), "scene": repo("config/iiwa_scene.json"), "task_space": [task]}
+    }))
+}
+
+#[test]
+fn iiwa_task_space_goal_jointly_or_through_ik() {
+    let (Some(ik), Some(joint)) = (iiwa_to_task_goal("ik"), iiwa_to_task_goal("task")) else {
+        eprintln!("skipped: ../shared not found");
+        return;
+    };
+    let dir = tempdir("task");
+    let mut costs = Vec::new();
+    for (name, v) in [("ik", ik), ("task", joint)] {
+        let p = write(&dir, &format!("{name}.json"), &v);
+        let t = plan(&p);
+        assert_eq!(t["status"], "solved", "{name}: {}", t["error"]);
+        assert_eq!(t["check"]["passed"], true, "{name}: {}", t["check"]);
+        // Independently: the gripper frame ends within 5 mm of the target.
+        let problem = read_problem_file(&p).unwrap();
+        let robot = problem.robot.as_ref().unwrap();
+        let last = t["segments"].as_array().unwrap().last().unwrap();
+        let q: Vec<f64> = last["control_points"].as_array().unwrap().last().unwrap().as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        let (link, offset) = robot.scene.frames["gripper_body"];
+        let x = fk(&robot.scene.model, &q).link_poses[link] * offset;
+        assert!((x.translation.vector - nalgebra::Vector3::new(0.75, 0.0, 0.9)).amax() <= 0.005 + 1e-6, "{name}: {}", x.translation.vector);
+        costs.push(t["cost"].as_f64().unwrap());
+    }
+    // Freeing the goal configuration (only the position is required) should not need more
+    // time and path length than going to one IK solution of position and orientation (the
+    // thesis: 1.3 s against 1.5 s). Not guaranteed for a local method; it holds here.
+    assert!(costs[1] <= costs[0] + 1e-6, "joint {} vs IK goal {}", costs[1], costs[0]);
+}

@@ -471,6 +471,10 @@ fn violations(prog: &mut PathProgram, x: &[f64]) -> (f64, f64) {
     (worst(RowKind::Eq), worst(RowKind::Le).max(lazy))
 }
 
+/// A candidate within this violation of its rows may still reach feasibility with the
+/// longer `tighten` run.
+pub const NEARLY_FEASIBLE: f64 = 1e-3;
+
 /// Candidates refined together; later waves may be abandoned against earlier ones' costs.
 pub const WAVE: usize = 2;
 
@@ -642,36 +646,48 @@ pub fn refine_all(
             })
         })
         .collect();
-    let best = (0..out.len())
-        .filter(|&i| out[i].feasible)
-        .min_by(|&a, &b| out[a].objective.total_cmp(&out[b].objective));
-    if let (Some(i), Some(tight)) = (best, &settings.tighten) {
+    let Some(tight) = &settings.tighten else { return out };
+    // The final, longer `tighten` run goes to: a nearly feasible candidate cheaper than every
+    // feasible one (task-space and distance rows can stop just short of the tolerance), then
+    // the best feasible one; with none feasible, to the least violating one (minimum-distance
+    // rows can need more iterations than the loose budget).
+    let usable = |r: &Refined| r.finished && r.violation.is_finite() && !r.values.is_empty();
+    let min_by = |keep: &dyn Fn(&Refined) -> bool, key: fn(&Refined) -> f64| {
+        (0..out.len()).filter(|&i| keep(&out[i])).min_by(|&a, &b| key(&out[a]).total_cmp(&key(&out[b])))
+    };
+    let best = min_by(&|r| r.feasible, |r| r.objective);
+    let best_objective = best.map_or(f64::INFINITY, |i| out[i].objective);
+    let cheaper = min_by(
+        &|r| usable(r) && !r.feasible && r.violation <= NEARLY_FEASIBLE && r.objective < best_objective,
+        |r| r.objective,
+    );
+    let closest = min_by(&usable, |r| r.violation);
+    let attempts: Vec<usize> = match best {
+        Some(b) => cheaper.into_iter().chain([b]).collect(),
+        None => closest.into_iter().collect(),
+    };
+    for i in attempts {
         let mut s = settings.clone();
         s.time_limit_s -= start.elapsed().as_secs_f64();
-        if s.time_limit_s > 0.0 {
-            let r = refine_path(&ctx, paths[i].0, &out[i].values, &s, tight, &|_, _| false);
-            if r.feasible && r.objective <= out[i].objective {
-                let prev = &out[i];
-                let status = format!("{}; tightened: {}", prev.status, r.status);
-                out[i] =
-                    Refined { status, solves: prev.solves + r.solves, time_s: prev.time_s + r.time_s, ..r };
-            }
+        // From an infeasible point only with most of the budget left: that is a long run.
+        let enough = if out[i].feasible {
+            s.time_limit_s > 0.0
+        } else {
+            !settings.time_limit_s.is_finite() || s.time_limit_s > 0.5 * settings.time_limit_s
+        };
+        if !enough {
+            continue;
         }
-    }
-    // None feasible: the least violating refined candidate goes on with the longer
-    // `tighten` run (minimum-distance rows can need more iterations than the loose budget).
-    let closest = (0..out.len())
-        .filter(|&i| out[i].finished && out[i].violation.is_finite() && !out[i].values.is_empty())
-        .min_by(|&a, &b| out[a].violation.total_cmp(&out[b].violation));
-    if let (None, Some(i), Some(tight)) = (best, closest, &settings.tighten) {
-        let mut s = settings.clone();
-        s.time_limit_s -= start.elapsed().as_secs_f64();
-        // Only with most of the budget left: a continuation is a long run.
-        if !settings.time_limit_s.is_finite() || s.time_limit_s > 0.5 * settings.time_limit_s {
-            let r = refine_path(&ctx, paths[i].0, &out[i].values, &s, tight, &|_, _| false);
-            let prev = &out[i];
-            let status = format!("{}; continued: {}", prev.status, r.status);
+        let r = refine_path(&ctx, paths[i].0, &out[i].values, &s, tight, &|_, _| false);
+        let prev = &out[i];
+        let better = r.feasible && (!prev.feasible || r.objective <= prev.objective);
+        if better || best.is_none() {
+            let verb = if prev.feasible { "tightened" } else { "continued" };
+            let status = format!("{}; {verb}: {}", prev.status, r.status);
             out[i] = Refined { status, solves: prev.solves + r.solves, time_s: prev.time_s + r.time_s, ..r };
+        }
+        if better {
+            break;
         }
     }
     out
