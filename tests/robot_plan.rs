@@ -159,8 +159,13 @@ fn bad_robot_sections_are_refused_with_the_field() {
 /// Thesis 4.3.1: from the right bin to a position above the shelf, planned to an IK solution
 /// (position and orientation) or jointly with the task-space position constraint.
 fn iiwa_to_task_goal(goal: &str) -> Option<Value> {
-    let tour: Value = serde_json::from_str(&std::fs::read_to_string(repo("../shared/benchmarks/iiwa_tour_ngcs.json")).ok()?).ok()?;
-    let m: Value = serde_json::from_str(&std::fs::read_to_string(repo("../shared/data/iiwa/milestones.json")).ok()?).ok()?;
+    let tour: Value = serde_json::from_str(
+        &std::fs::read_to_string(repo("../shared/benchmarks/iiwa_tour_ngcs.json")).ok()?,
+    )
+    .ok()?;
+    let m: Value =
+        serde_json::from_str(&std::fs::read_to_string(repo("../shared/data/iiwa/milestones.json")).ok()?)
+            .ok()?;
     let seeds = &m["milestones_iris_seeds"];
     let mut free = tour["subgraphs"][5].clone(); // leg5_RB_AS: the 9 regions, limits, C²
     free["name"] = json!("free");
@@ -196,14 +201,78 @@ fn iiwa_task_space_goal_jointly_or_through_ik() {
         let problem = read_problem_file(&p).unwrap();
         let robot = problem.robot.as_ref().unwrap();
         let last = t["segments"].as_array().unwrap().last().unwrap();
-        let q: Vec<f64> = last["control_points"].as_array().unwrap().last().unwrap().as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        let q: Vec<f64> = last["control_points"]
+            .as_array()
+            .unwrap()
+            .last()
+            .unwrap()
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
         let (link, offset) = robot.scene.frames["gripper_body"];
         let x = fk(&robot.scene.model, &q).link_poses[link] * offset;
-        assert!((x.translation.vector - nalgebra::Vector3::new(0.75, 0.0, 0.9)).amax() <= 0.005 + 1e-6, "{name}: {}", x.translation.vector);
+        assert!(
+            (x.translation.vector - nalgebra::Vector3::new(0.75, 0.0, 0.9)).amax() <= 0.005 + 1e-6,
+            "{name}: {}",
+            x.translation.vector
+        );
         costs.push(t["cost"].as_f64().unwrap());
     }
     // Freeing the goal configuration (only the position is required) should not need more
     // time and path length than going to one IK solution of position and orientation (the
     // thesis: 1.3 s against 1.5 s). Not guaranteed for a local method; it holds here.
     assert!(costs[1] <= costs[0] + 1e-6, "joint {} vs IK goal {}", costs[1], costs[0]);
+}
+
+fn wrap_problem(shoulder: &str, dir: &Path, r1_lb: f64) -> PathBuf {
+    let urdf = std::fs::read_to_string(repo("tests/data/robot/planar2.urdf")).unwrap().replace(
+        r#"<joint name="shoulder" type="revolute">"#,
+        &format!(r#"<joint name="shoulder" type="{shoulder}">"#),
+    );
+    let urdf_path = dir.join(format!("{shoulder}.urdf"));
+    std::fs::write(&urdf_path, urdf).unwrap();
+    let v = json!({
+        "format": "gcs-planner/problem@1", "dimension": 2,
+        "subgraphs": [
+            {"name": "start", "order": 0, "regions": [{"point": [3.0, 0.0]}]},
+            {"name": "free", "order": 5, "h_min": 0.001, "h_max": 20,
+             "regions": [{"lb": [r1_lb, -1], "ub": [std::f64::consts::PI, 1]}, {"lb": [-std::f64::consts::PI, -1], "ub": [-2.0, 1]}],
+             "costs": {"time": 1}, "velocity_bounds": {"lb": [-2, -2], "ub": [2, 2]}, "continuity_order": 2},
+            {"name": "goal", "order": 0, "regions": [{"point": [-3.0, 0.0]}]}],
+        "connections": [{"from": "start", "to": "free", "zero_derivatives": 1}, {"from": "free", "to": "goal", "zero_derivatives": 1}],
+        "source": "start", "target": "goal",
+        "robot": {"urdf": urdf_path}
+    });
+    write(dir, &format!("wrap_{shoulder}_{r1_lb}.json"), &v)
+}
+
+#[test]
+fn continuous_joints_wrap_around() {
+    let dir = tempdir("wrap");
+    // Limited joint: the two regions at +3 and −3 rad do not meet; no path.
+    let t = plan(&wrap_problem("revolute", &dir, 2.0));
+    assert_eq!(t["status"], "infeasible", "{}", t["status"]);
+    // Continuous joint: through +π, the short way (0.28 rad, not 6 rad).
+    let t = plan(&wrap_problem("continuous", &dir, 2.0));
+    assert_eq!(t["status"], "solved", "{}", t["error"]);
+    assert_eq!(t["check"]["passed"], true, "{}", t["check"]);
+    let shoulder: Vec<f64> = t["segments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|s| {
+            s["control_points"].as_array().unwrap().iter().map(|p| p[0].as_f64().unwrap()).collect::<Vec<_>>()
+        })
+        .collect();
+    let (lo, hi) =
+        shoulder.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+    assert!(hi - lo < 0.3, "shoulder travels {lo}..{hi}");
+    let end = *shoulder.last().unwrap();
+    assert!((end - (-3.0 + std::f64::consts::TAU)).abs() < 1e-6, "ends at {end}");
+    assert!(t["duration"].as_f64().unwrap() < 1.0);
+    // A region as wide as π on the continuous joint is refused.
+    let e = read_problem_file(&wrap_problem("continuous", &dir, 0.0)).unwrap_err().to_string();
+    assert!(e.contains("narrower than π") && e.contains("shoulder"), "{e}");
 }

@@ -122,6 +122,7 @@ pub(crate) fn robot_setup(
     dimension: usize,
     subgraphs: &mut [Subgraph],
     connections: &[Connection],
+    target: usize,
 ) -> Result<Arc<RobotSetup>, ProblemError> {
     let resolve = |p: &str| match base {
         Some(b) if Path::new(p).is_relative() => b.join(p),
@@ -195,6 +196,10 @@ pub(crate) fn robot_setup(
             setup.released.push(gi);
         }
     }
+    let m = &setup.scene.model;
+    let continuous: Vec<usize> = (0..m.dof()).filter(|&c| m.coordinates[c].continuous).collect();
+    crate::trajopt::wraparound::wrap_continuous(subgraphs, &continuous, &m.coordinate_names(), target)
+        .map_err(|e| ProblemError::invalid("robot", e))?;
     Ok(Arc::new(setup))
 }
 

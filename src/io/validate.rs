@@ -100,7 +100,7 @@ pub(crate) fn to_problem(f: &ProblemFile, base: Option<&std::path::Path>) -> Res
     };
     let solver = solver(f.solver.as_ref())?;
     let robot = match &f.robot {
-        Some(r) => Some(super::robot::robot_setup(r, base, n, &mut subgraphs, &connections)?),
+        Some(r) => Some(super::robot::robot_setup(r, base, n, &mut subgraphs, &connections, target)?),
         None => None,
     };
     Ok(Problem {

@@ -21,5 +21,6 @@ pub mod refine;
 pub mod solve;
 pub mod task_terms;
 pub mod transcribe;
+pub mod wraparound;
 
 pub use solve::{plan, PlannerSettings};
