@@ -276,3 +276,56 @@ fn continuous_joints_wrap_around() {
     let e = read_problem_file(&wrap_problem("continuous", &dir, 0.0)).unwrap_err().to_string();
     assert!(e.contains("narrower than π") && e.contains("shoulder"), "{e}");
 }
+
+#[test]
+fn task_space_speed_and_acceleration_bounds_hold_where_asked() {
+    let dir = tempdir("speed");
+    let s = [0.0, 0.25, 0.5, 0.75, 1.0];
+    let base = |task: Option<Value>| {
+        let mut v = planar(None);
+        v["robot"].as_object_mut().unwrap().remove("scene");
+        v["robot"]["task_space"] = json!(task.into_iter().collect::<Vec<_>>());
+        v
+    };
+    // The tool's speed (m/s) and acceleration (m/s²) at the given s of every segment, computed
+    // here from the trajectory with the model's Jacobian and J̇q̇.
+    let tool_motion = |t: &Value, p: &Path| -> Vec<(f64, f64)> {
+        let problem = read_problem_file(p).unwrap();
+        let model = &problem.robot.as_ref().unwrap().scene.model;
+        let tool = model.link("tool").unwrap();
+        let mut out = Vec::new();
+        for seg in t["segments"].as_array().unwrap() {
+            let cps: Vec<Vec<f64>> = serde_json::from_value(seg["control_points"].clone()).unwrap();
+            let h = seg["duration"].as_f64().unwrap();
+            let curve =
+                gcs_planner::bezier::BezierCurve::new(nalgebra::DMatrix::from_fn(2, cps.len(), |j, c| {
+                    cps[c][j]
+                }));
+            for &si in &s {
+                let q = curve.eval(si);
+                let qd = curve.derivative(1).eval(si) / h;
+                let qdd = curve.derivative(2).eval(si) / (h * h);
+                let k = fk(model, q.as_slice());
+                let x = k.link_poses[tool].translation.vector;
+                let j = k.point_jacobian(tool, &x);
+                let a = &j * &qdd + k.jacobian_dot_qdot(tool, &x, &qd).fixed_rows::<3>(3).into_owned();
+                out.push(((&j * &qd).norm(), a.norm()));
+            }
+        }
+        out
+    };
+    let free = write(&dir, "free.json", &base(None));
+    let t = plan(&free);
+    assert_eq!(t["status"], "solved", "{}", t["error"]);
+    let fastest = tool_motion(&t, &free).iter().map(|m| m.0).fold(0.0, f64::max);
+    assert!(fastest > 0.6, "the unconstrained tool should move faster than the bound ({fastest})");
+    let task =
+        json!({"subgraph": "free", "s": s, "frame": "tool", "max_speed": 0.6, "max_acceleration": 3.0});
+    let bounded = write(&dir, "bounded.json", &base(Some(task)));
+    let t = plan(&bounded);
+    assert_eq!(t["status"], "solved", "{}", t["error"]);
+    assert_eq!(t["check"]["passed"], true, "{}", t["check"]);
+    for (v, a) in tool_motion(&t, &bounded) {
+        assert!(v <= 0.6 + 1e-5 && a <= 3.0 + 1e-5, "tool speed {v} m/s, acceleration {a} m/s²");
+    }
+}
