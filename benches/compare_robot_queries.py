@@ -133,7 +133,7 @@ def _shape(s):
 class DrakeScene:
     """The plant of drake_reference.json's description, with a context ready for queries."""
 
-    def __init__(self, data_dir):
+    def __init__(self, data_dir, extra=()):
         from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, CoulombFriction
         from pydrake.multibody.parsing import Parser
         from pydrake.multibody.tree import SpatialInertia
@@ -160,7 +160,7 @@ class DrakeScene:
         for c in g["collision_shapes"]:
             plant.RegisterCollisionGeometry(gripper, _pose(c["pose_in_gripper_body"]), _shape(c), c["name"],
                                             friction)
-        for o in scene["static_obstacles"]:
+        for o in list(scene["static_obstacles"]) + list(extra):
             plant.RegisterCollisionGeometry(plant.world_body(), _pose(o["pose_in_world"]), _shape(o), o["name"],
                                             friction)
         plant.Finalize()
@@ -191,7 +191,7 @@ class DrakeScene:
         self.filtering = {"geometry_pairs": len(cands), "self_body_pairs": len(body_pairs),
                           "self_body_pairs_match_scene_json": body_pairs == expected}
         self.warnings = []
-        if len(cands) != EXPECTED_GEOMETRY_PAIRS:
+        if not extra and len(cands) != EXPECTED_GEOMETRY_PAIRS:
             self.warnings.append(f"Drake plant has {len(cands)} candidate geometry pairs, "
                                  f"expected {EXPECTED_GEOMETRY_PAIRS}")
         if len(body_pairs) != EXPECTED_SELF_BODY_PAIRS or body_pairs != expected:
@@ -242,6 +242,19 @@ class DrakeScene:
         pairs = self.port.Eval(self.sg_ctx).ComputeSignedDistancePairwiseClosestPoints()
         p = min(pairs, key=lambda x: x.distance)
         return self.inspector.GetName(p.id_A), self.inspector.GetName(p.id_B)
+
+
+def extra_boxes(n, seed):
+    """n axis-aligned boxes (scene.json's static_obstacles format), 2-3 m from the base."""
+    import numpy as np
+    rng = np.random.default_rng(seed + 1)
+    out = []
+    for k in range(n):
+        r, a = rng.uniform(2.0, 3.0), rng.uniform(0, 2 * math.pi)
+        out.append({"name": f"extra_{k}", "shape": "box", "size": [float(v) for v in rng.uniform(0.1, 0.3, 3)],
+                    "pose_in_world": {"xyz": [r * math.cos(a), r * math.sin(a), float(rng.uniform(0.1, 1.5))],
+                                      "R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}})
+    return out
 
 
 def percentile(xs, pct):
@@ -366,10 +379,10 @@ def parse_json_stdout(text):
     return None
 
 
-def run_ours(binary, configs_path, reps, n, timeout):
+def run_ours(binary, configs_path, reps, n, timeout, scene_path=OURS_SCENE):
     if not os.path.exists(binary):
         return {"error": f"{binary} does not exist (cargo build --release)"}
-    cmd = [binary, "robot", "bench", "--urdf", OURS_URDF, "--scene", OURS_SCENE, "--configs", configs_path,
+    cmd = [binary, "robot", "bench", "--urdf", OURS_URDF, "--scene", scene_path, "--configs", configs_path,
            "--reps", str(reps)]
     log(f"[ours] {' '.join(cmd)}")
     t0 = time.perf_counter()
@@ -485,6 +498,9 @@ def main(argv):
     ap.add_argument("--drake-only", action="store_true", help="do not run gcs-planner")
     ap.add_argument("--timeout", type=float, default=600, help="timeout of our run in s (default 600)")
     ap.add_argument("--json", metavar="OUT", help="write the raw numbers to OUT")
+    ap.add_argument("--extra-boxes", type=int, default=0, metavar="N",
+                    help="add N random boxes (0.1-0.3 m) 2-3 m from the base, out of the arm's reach, to both "
+                         "scenes: the broad phase's cost with a larger scene (default 0)")
     ap.add_argument("--write-configs", metavar="FILE", help="keep the configurations file at FILE")
     args = ap.parse_args(argv)
     if args.reps < 1 or args.random < 0:
@@ -511,8 +527,19 @@ def main(argv):
            "seed": args.seed, "data": os.path.abspath(args.data), "loadavg_start": os.getloadavg()[0],
            "cpus": os.cpu_count()}
 
+    extra = extra_boxes(args.extra_boxes, args.seed)
+    ours_scene = OURS_SCENE
+    if extra:
+        with open(os.path.join(REPO, OURS_SCENE)) as f:
+            ours = json.load(f)
+        ours["obstacles"] += [{"name": o["name"], "shape": {"box": {"size": o["size"]}},
+                               "pose": {"xyz": o["pose_in_world"]["xyz"]}} for o in extra]
+        ours_scene = os.path.join(workdir, "scene_extra.json")
+        with open(ours_scene, "w") as f:
+            json.dump(ours, f)
+        env["extra_boxes"] = len(extra)
     log("[drake] building the plant")
-    scene = DrakeScene(args.data)
+    scene = DrakeScene(args.data, extra)
     env["drake_filtering"] = scene.filtering
     log(f"[drake] {scene.filtering['geometry_pairs']} candidate geometry pairs, "
         f"{scene.filtering['self_body_pairs']} self body pairs")
@@ -522,10 +549,10 @@ def main(argv):
 
     drake = run_drake(scene, qs, args.reps, reference)
     rc = drake["reference_check"]
-    if rc["flag_mismatches"] or rc["hascollisions_mismatches"]:
+    if not extra and (rc["flag_mismatches"] or rc["hascollisions_mismatches"]):
         warnings.append(f"Drake does not reproduce drake_reference.json collision flags: in_collision mismatches "
                         f"{rc['flag_mismatches']}, drake_HasCollisions mismatches {rc['hascollisions_mismatches']}")
-    if rc["max_abs_distance_diff"] > 1e-9:
+    if not extra and rc["max_abs_distance_diff"] > 1e-9:
         warnings.append(f"Drake min signed distance differs from drake_reference.json by up to "
                         f"{rc['max_abs_distance_diff']:.3g} m")
     if drake["hascollisions_vs_negative_distance_mismatches"]:
@@ -542,7 +569,7 @@ def main(argv):
     ours, agree = None, None
     ours_bin = os.path.abspath(args.ours or os.path.join(REPO, "target", "release", "gcs-planner"))
     if not args.drake_only:
-        ours = run_ours(ours_bin, configs_path, args.reps, len(qs), args.timeout)
+        ours = run_ours(ours_bin, configs_path, args.reps, len(qs), args.timeout, ours_scene)
         if "error" in ours:
             log(f"[ours] unavailable: {ours['error']}")
         else:
@@ -563,6 +590,9 @@ def main(argv):
     print(table(drake, ours))
     print()
     f = scene.filtering
+    if extra:
+        print(f"- {len(extra)} extra boxes out of reach in both scenes ({len(extra) + 16} obstacles): the reference "
+              f"check against drake_reference.json does not apply.")
     print(f"- Drake plant: {f['geometry_pairs']} candidate geometry pairs, {f['self_body_pairs']} self body pairs "
           f"({'same as' if f['self_body_pairs_match_scene_json'] else 'DIFFERENT from'} scene.json "
           f"collision_filtering); on the {rc['configs']} reference configurations "
