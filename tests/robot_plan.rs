@@ -329,3 +329,28 @@ fn task_space_speed_and_acceleration_bounds_hold_where_asked() {
         assert!(v <= 0.6 + 1e-5 && a <= 3.0 + 1e-5, "tool speed {v} m/s, acceleration {a} m/s²");
     }
 }
+
+/// Thesis 4.3.2: a fallen bin on the tour's path that the regions don't know.
+#[test]
+fn iiwa_tour_clears_a_fallen_bin_by_minimum_distance_alone() {
+    let Ok(text) = std::fs::read_to_string(repo("../shared/benchmarks/iiwa_tour_ngcs.json")) else {
+        eprintln!("skipped: ../shared/benchmarks not found");
+        return;
+    };
+    let dir = tempdir("fallen");
+    let mut scene: Value =
+        serde_json::from_str(&std::fs::read_to_string(repo("config/iiwa_scene.json")).unwrap()).unwrap();
+    scene["obstacles"].as_array_mut().unwrap().push(json!({
+        "name": "fallen_bin", "shape": {"box": {"size": [0.2, 0.2, 0.1]}}, "pose": {"xyz": [0.338, 0.353, 0.343]}}));
+    let scene_path = write(&dir, "scene.json", &scene);
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    v["robot"] = json!({"urdf": repo("urdf/iiwa14.urdf"), "scene": scene_path});
+    let free = plan(&write(&dir, "free.json", &v));
+    assert!(metric(&free, "min_robot_distance_m") < 0.0, "the bin should be in the way of the regions' plan");
+    v["robot"]["min_distance"] = json!(0.01);
+    let t = plan(&write(&dir, "clear.json", &v));
+    assert_eq!(t["status"], "solved", "{}", t["error"]);
+    assert_eq!(t["check"]["passed"], true, "{}", t["check"]);
+    assert!(metric(&t, "min_robot_distance_at_samples_m") >= 0.01 - 1e-6);
+    assert!(metric(&t, "min_robot_distance_m") >= 0.005 - 1e-6, "clear at 1 ms samples too");
+}

@@ -200,6 +200,40 @@ impl<'m> PathProgram<'m> {
         self.span = (0..n).map(|j| (hi[j] - lo[j]).max(0.1 * top).max(1e-9)).collect();
     }
 
+    /// Robots only: checks the clearance of `x` every `check_dt` s along each segment and adds
+    /// a distance sample at the worst point of every stretch where it is below half of
+    /// `min_distance` (the rounding's samples alone can let the robot touch an obstacle between
+    /// them). Returns the number of samples added.
+    pub fn add_dense_distance_samples(&mut self, x: &[f64]) -> usize {
+        let (Some(robot), Some(model)) = (self.robot, self.model) else { return 0 };
+        let Some(d_min) = robot.min_distance else { return 0 };
+        let mut segments: Vec<super::layout::Layout> = self.distance.iter().map(|t| t.seg).collect();
+        segments.dedup();
+        let mut buf = Vec::new();
+        let mut added = Vec::new();
+        for l in segments {
+            let n = ((x[l.h()] / robot.check_dt_s).ceil() as usize).clamp(2, 100_000);
+            let mut worst: Option<(f64, f64)> = None; // (distance, s) in the current stretch
+            for i in 0..=n {
+                let s = i as f64 / n as f64;
+                buf.clear();
+                model.distances(&DistanceTerm::new(l, s).point(x), &mut buf);
+                let d = buf.iter().map(|d| d.distance).fold(f64::INFINITY, f64::min);
+                if d < 0.5 * d_min {
+                    worst = Some(worst.map_or((d, s), |w| if d < w.0 { (d, s) } else { w }));
+                } else if let Some((_, s_worst)) = worst.take() {
+                    added.push(DistanceTerm::new(l, s_worst));
+                }
+            }
+            if let Some((_, s_worst)) = worst {
+                added.push(DistanceTerm::new(l, s_worst));
+            }
+        }
+        let count = added.len();
+        self.distance.extend(added);
+        count
+    }
+
     /// Number of nonconvex terms: (bounds, continuity, distance samples).
     pub fn term_counts(&self) -> (usize, usize, usize) {
         (self.bounds.len(), self.continuity.len(), self.distance.len())
@@ -526,7 +560,20 @@ pub fn refine_path(
     };
     let mut scp = scp.clone();
     scp.time_limit_s = scp.time_limit_s.min(settings.time_limit_s);
-    let r = solve_scp_with(&mut prog, &x0, &scp, abandon);
+    let mut r = solve_scp_with(&mut prog, &x0, &scp, abandon);
+    // Denser distance samples where the robot comes too close between samples (at most 3 rounds).
+    for _ in 0..3 {
+        use crate::nonlinear::ScpStatus as S;
+        if matches!(r.status, S::Abandoned | S::TimeLimit) || !r.x.iter().all(|v| v.is_finite()) {
+            break;
+        }
+        if prog.add_dense_distance_samples(&r.x) == 0 {
+            break;
+        }
+        let (from, done) = (r.x.clone(), r.iterations);
+        r = solve_scp_with(&mut prog, &from, &scp, abandon);
+        r.iterations += done;
+    }
     if r.status == crate::nonlinear::ScpStatus::Abandoned {
         let mut out = Refined::skipped(&format!(
             "abandoned (nonlinear: objective {:.4} after {} SCP iterations, more than {:.0} % above the best refined candidate)",
