@@ -196,8 +196,9 @@ impl<'m> PathProgram<'m> {
         }
         let top = (0..n).map(|j| hi[j] - lo[j]).filter(|d| d.is_finite()).fold(0.0, f64::max);
         // A coordinate that the warm start leaves constant may still have to move (around an
-        // obstacle): at least a tenth of the widest span.
-        self.span = (0..n).map(|j| (hi[j] - lo[j]).max(0.1 * top).max(1e-9)).collect();
+        // obstacle): at least 3 % of the widest span (10 % made the iiwa tour with minimum
+        // distance oscillate: 21.7 s against 13.3 s).
+        self.span = (0..n).map(|j| (hi[j] - lo[j]).max(0.03 * top).max(1e-9)).collect();
     }
 
     /// Robots only: checks the clearance of `x` every `check_dt` s along each segment and adds
