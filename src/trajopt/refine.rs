@@ -206,20 +206,18 @@ impl<'m> PathProgram<'m> {
     /// `min_distance` (the rounding's samples alone can let the robot touch an obstacle between
     /// them). Returns the number of samples added.
     pub fn add_dense_distance_samples(&mut self, x: &[f64]) -> usize {
-        let (Some(robot), Some(model)) = (self.robot, self.model) else { return 0 };
+        let Some(robot) = self.robot else { return 0 };
         let Some(d_min) = robot.min_distance else { return 0 };
         let mut segments: Vec<super::layout::Layout> = self.distance.iter().map(|t| t.seg).collect();
         segments.dedup();
-        let mut buf = Vec::new();
         let mut added = Vec::new();
         for l in segments {
             let n = ((x[l.h()] / robot.check_dt_s).ceil() as usize).clamp(2, 100_000);
             let mut worst: Option<(f64, f64)> = None; // (distance, s) in the current stretch
             for i in 0..=n {
                 let s = i as f64 / n as f64;
-                buf.clear();
-                model.distances(&DistanceTerm::new(l, s).point(x), &mut buf);
-                let d = buf.iter().map(|d| d.distance).fold(f64::INFINITY, f64::min);
+                let q = DistanceTerm::new(l, s).point(x);
+                let d = robot.clearance(q.as_slice()).map_or(f64::INFINITY, |d| d.distance);
                 if d < 0.5 * d_min {
                     worst = Some(worst.map_or((d, s), |w| if d < w.0 { (d, s) } else { w }));
                 } else if let Some((_, s_worst)) = worst.take() {
