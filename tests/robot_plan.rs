@@ -59,6 +59,12 @@ fn plan(problem: &Path) -> Value {
     serde_json::from_str(&text).unwrap()
 }
 
+/// The trajectory's last control point (its final configuration).
+fn final_configuration(t: &Value) -> Vec<f64> {
+    let last = t["segments"].as_array().unwrap().last().unwrap();
+    serde_json::from_value(last["control_points"].as_array().unwrap().last().unwrap().clone()).unwrap()
+}
+
 fn metric(t: &Value, name: &str) -> f64 {
     t["check"]["metrics"][name].as_f64().unwrap_or_else(|| panic!("no metric {name}: {}", t["check"]))
 }
@@ -86,17 +92,7 @@ fn minimum_distance_keeps_the_arm_off_an_obstacle_the_regions_do_not_know() {
     // The task-space goal, independently: the tool ends within 1 mm of (0, 0.9, 0).
     let problem = read_problem_file(&p).unwrap();
     let robot = problem.robot.as_ref().unwrap();
-    let last = t["segments"].as_array().unwrap().last().unwrap();
-    let q: Vec<f64> = last["control_points"]
-        .as_array()
-        .unwrap()
-        .last()
-        .unwrap()
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let q = final_configuration(&t);
     let tool = robot.scene.model.link("tool").unwrap();
     let p_tool = fk(&robot.scene.model, &q).link_poses[tool].translation.vector;
     assert!((p_tool - nalgebra::Vector3::new(0.0, 0.9, 0.0)).amax() <= 1e-3 + 1e-6, "tool at {p_tool}");
@@ -200,17 +196,7 @@ fn iiwa_task_space_goal_jointly_or_through_ik() {
         // Independently: the gripper frame ends within 5 mm of the target.
         let problem = read_problem_file(&p).unwrap();
         let robot = problem.robot.as_ref().unwrap();
-        let last = t["segments"].as_array().unwrap().last().unwrap();
-        let q: Vec<f64> = last["control_points"]
-            .as_array()
-            .unwrap()
-            .last()
-            .unwrap()
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_f64().unwrap())
-            .collect();
+        let q = final_configuration(&t);
         let (link, offset) = robot.scene.frames["gripper_body"];
         let x = fk(&robot.scene.model, &q).link_poses[link] * offset;
         assert!(
