@@ -19,3 +19,13 @@ planner:
   max_rounded_paths: 5
   local_search: 2                              # rounds around the best rounded path (non-stop tours: 24.69 -> 21.73)
   nonlinear: true
+# Obstacles the regions don't know (moveit_msgs/CollisionObject on collision_object_topic):
+scene_file: iiwa_scene.json                   # its attachments (the WSG-50 gripper) join the robot's collision model
+collision_object_topic: /collision_object
+obstacles:
+  min_distance_m: 0.02                        # robot to reported obstacles, m
+  check_dt_s: 0.005                           # clearance checks of trajectories, s
+  replan: true
+  replan_from: trajectory                     # trajectory (its state latency_s ahead) | joint_state
+  latency_s: 1.0
+  coalesce_s: 0.05                            # updates within 50 ms are handled together

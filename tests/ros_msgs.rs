@@ -5,6 +5,7 @@
 //! primitive kinds, element types), which is what a CDR encoder walks.
 
 use gcs_planner::ros::msgs::*;
+use gcs_planner::ros::scene_msgs::*;
 use serde::ser::{self, Serialize};
 use std::collections::HashMap;
 use std::fmt;
@@ -14,10 +15,14 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, PartialEq)]
 enum Shape {
     Bool,
+    U8,
     I32,
     U32,
+    F32,
     F64,
     Str,
+    /// A fixed-size array (CDR: no length) of `n` elements of a shape.
+    Array(usize, Box<Shape>),
     /// A sequence and the shape of its first element (None: empty).
     Seq(Option<Box<Shape>>),
     Struct(Vec<(String, Shape)>),
@@ -40,6 +45,29 @@ impl ser::Error for Unsupported {
 struct Rec;
 struct SeqRec(Option<Shape>);
 struct StructRec(Vec<(String, Shape)>);
+/// A Rust array `[T; n]` (serde writes it as a tuple): its length and element shape.
+struct TupleRec(usize, Option<Shape>);
+
+impl ser::SerializeTuple for TupleRec {
+    type Ok = Shape;
+    type Error = Unsupported;
+    fn serialize_element<T: ?Sized + Serialize>(&mut self, v: &T) -> Result<(), Unsupported> {
+        let s = v.serialize(Rec)?;
+        match &self.1 {
+            Some(first) if *first != s => unsupported("a tuple of mixed types"),
+            _ => {
+                self.1 = Some(s);
+                Ok(())
+            }
+        }
+    }
+    fn end(self) -> Result<Shape, Unsupported> {
+        match self.1 {
+            Some(e) => Ok(Shape::Array(self.0, Box::new(e))),
+            None => unsupported("an empty array"),
+        }
+    }
+}
 
 fn unsupported<T>(what: &str) -> Result<T, Unsupported> {
     Err(Unsupported(format!("{what} is not a ROS 2 message type used here")))
@@ -49,7 +77,7 @@ impl ser::Serializer for Rec {
     type Ok = Shape;
     type Error = Unsupported;
     type SerializeSeq = SeqRec;
-    type SerializeTuple = ser::Impossible<Shape, Unsupported>;
+    type SerializeTuple = TupleRec;
     type SerializeTupleStruct = ser::Impossible<Shape, Unsupported>;
     type SerializeTupleVariant = ser::Impossible<Shape, Unsupported>;
     type SerializeMap = ser::Impossible<Shape, Unsupported>;
@@ -71,7 +99,7 @@ impl ser::Serializer for Rec {
         unsupported("i64")
     }
     fn serialize_u8(self, _: u8) -> Result<Shape, Unsupported> {
-        unsupported("u8")
+        Ok(Shape::U8)
     }
     fn serialize_u16(self, _: u16) -> Result<Shape, Unsupported> {
         unsupported("u16")
@@ -83,7 +111,7 @@ impl ser::Serializer for Rec {
         unsupported("u64")
     }
     fn serialize_f32(self, _: f32) -> Result<Shape, Unsupported> {
-        unsupported("f32")
+        Ok(Shape::F32)
     }
     fn serialize_f64(self, _: f64) -> Result<Shape, Unsupported> {
         Ok(Shape::F64)
@@ -131,8 +159,8 @@ impl ser::Serializer for Rec {
     fn serialize_seq(self, _: Option<usize>) -> Result<SeqRec, Unsupported> {
         Ok(SeqRec(None))
     }
-    fn serialize_tuple(self, _: usize) -> Result<Self::SerializeTuple, Unsupported> {
-        unsupported("tuple")
+    fn serialize_tuple(self, n: usize) -> Result<TupleRec, Unsupported> {
+        Ok(TupleRec(n, None))
     }
     fn serialize_tuple_struct(
         self,
@@ -209,7 +237,10 @@ type Defs = HashMap<String, Vec<(String, String)>>;
 fn fields(text: &str) -> Vec<(String, String)> {
     text.lines()
         .map(|l| l.split('#').next().unwrap_or("").trim())
-        .filter(|l| !l.is_empty() && !l.contains('='))
+        // A constant is `type NAME=value` (the `=` of a bounded type `T[<=N]` is not one).
+        .filter(|l| {
+            !l.is_empty() && !l.split_once(char::is_whitespace).is_some_and(|(_, rest)| rest.contains('='))
+        })
         .map(|l| {
             let mut it = l.split_whitespace();
             let ty = it.next().expect("type").to_string();
@@ -242,7 +273,16 @@ fn all_definitions() -> Defs {
     let mut defs = Defs::new();
     load(&here.join("msg"), "gcs_planner_msgs", &mut defs);
     let std = here.join("tests/data/ros_interfaces");
-    for pkg in ["builtin_interfaces", "std_msgs", "sensor_msgs", "trajectory_msgs"] {
+    for pkg in [
+        "builtin_interfaces",
+        "std_msgs",
+        "sensor_msgs",
+        "trajectory_msgs",
+        "geometry_msgs",
+        "shape_msgs",
+        "object_recognition_msgs",
+        "moveit_msgs",
+    ] {
         // The standard packages are stored flat: tests/data/ros_interfaces/<pkg>/<Name>.msg.
         for entry in std::fs::read_dir(std.join(pkg)).expect("standard definitions").flatten() {
             let path = entry.path();
@@ -260,8 +300,18 @@ fn expected(defs: &Defs, pkg: &str, ty: &str) -> Shape {
     if let Some(elem) = ty.strip_suffix("[]") {
         return Shape::Seq(Some(Box::new(expected(defs, pkg, elem))));
     }
+    // `T[<=N]` (bounded: a sequence in CDR) and `T[N]` (fixed: no length).
+    if let Some((elem, rest)) = ty.strip_suffix(']').and_then(|t| t.split_once('[')) {
+        let elem = Box::new(expected(defs, pkg, elem));
+        return match rest.strip_prefix("<=") {
+            Some(_) => Shape::Seq(Some(elem)),
+            None => Shape::Array(rest.parse().unwrap_or_else(|_| panic!("array size in `{ty}`")), elem),
+        };
+    }
     match ty {
         "bool" => Shape::Bool,
+        "uint8" | "byte" => Shape::U8,
+        "float32" => Shape::F32,
         "int32" => Shape::I32,
         "uint32" => Shape::U32,
         "float64" => Shape::F64,
@@ -374,6 +424,42 @@ fn every_message_type_has_the_fields_of_its_definition() {
     );
 }
 
+fn sample_object() -> CollisionObject {
+    let pose = Pose::default();
+    CollisionObject {
+        primitives: vec![SolidPrimitive {
+            kind: primitive::BOX,
+            dimensions: vec![0.1],
+            polygon: Polygon { points: vec![Point32::default()] },
+        }],
+        primitive_poses: vec![pose],
+        meshes: vec![Mesh { triangles: vec![MeshTriangle::default()], vertices: vec![Point::default()] }],
+        mesh_poses: vec![pose],
+        planes: vec![Plane::default()],
+        plane_poses: vec![pose],
+        subframe_names: vec![String::new()],
+        subframe_poses: vec![pose],
+        ..CollisionObject::default()
+    }
+}
+
+#[test]
+fn every_scene_message_type_has_the_fields_of_its_definition() {
+    let defs = all_definitions();
+    let o = sample_object();
+    check(&defs, &Point::default());
+    check(&defs, &Point32::default());
+    check(&defs, &Quaternion::default());
+    check(&defs, &Pose::default());
+    check(&defs, &o.primitives[0].polygon);
+    check(&defs, &o.primitives[0]);
+    check(&defs, &o.meshes[0].triangles[0]);
+    check(&defs, &o.meshes[0]);
+    check(&defs, &o.planes[0]);
+    check(&defs, &ObjectType::default());
+    check(&defs, &o);
+}
+
 #[test]
 fn the_checker_catches_a_swapped_or_renamed_field() {
     // A type with JointState's fields in another order must not pass.
@@ -403,6 +489,13 @@ fn the_checker_catches_a_swapped_or_renamed_field() {
     }
     let d = diff(&shape_of(&WrongType { sec: 0, nanosec: 0 }), &struct_shape(&defs, Time::NAME), "Time");
     assert!(d.is_some_and(|d| d.contains("U32")));
+    // And a fixed array given as a sequence (CDR would add a length).
+    #[derive(serde::Serialize)]
+    struct SeqPlane {
+        coef: Vec<f64>,
+    }
+    let d = diff(&shape_of(&SeqPlane { coef: vec![0.0] }), &struct_shape(&defs, Plane::NAME), "Plane");
+    assert!(d.is_some_and(|d| d.contains("Array")));
 }
 
 #[test]

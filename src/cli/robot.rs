@@ -195,6 +195,7 @@ pub fn bench(args: &BenchArgs) -> u8 {
         self_collision: true,
         influence_m: 0.1,
         check_dt_s: 1e-3,
+        dense_fraction: gcs_planner::robot::setup::DEFAULT_DENSE_FRACTION,
         tasks: Vec::new(),
         released: Vec::new(),
     };

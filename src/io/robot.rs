@@ -185,6 +185,7 @@ pub(crate) fn robot_setup(
             crate::robot::setup::DEFAULT_INFLUENCE_M,
         )?,
         check_dt_s: positive("robot.check_dt", f.check_dt, crate::robot::setup::DEFAULT_CHECK_DT_S)?,
+        dense_fraction: crate::robot::setup::DEFAULT_DENSE_FRACTION,
         tasks,
         released: Vec::new(),
     };

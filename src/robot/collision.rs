@@ -139,23 +139,36 @@ fn build_shape(
         ShapeSpec::Capsule { radius, length } => {
             (SharedShape::capsule_z(length / 2.0, *radius), Isometry3::identity())
         }
+        ShapeSpec::Cone { radius, length } => (SharedShape::cone(length / 2.0, *radius), y_to_z),
+        ShapeSpec::Convex { points } => (convex_hull(owner, points, "the points")?, Isometry3::identity()),
         ShapeSpec::Mesh { filename, scale } => {
             let path = meshes.resolve(filename)?;
-            let points: Vec<Vector> =
-                read_vertices(&path, *scale)?.iter().map(|p| Vector::new(p[0], p[1], p[2])).collect();
-            let degenerate = || RobotError::BadGeometry {
-                owner: owner.to_string(),
-                why: format!("the convex hull of {} is degenerate (flat or a single point)", path.display()),
-            };
-            let hull = SharedShape::convex_hull(&points).ok_or_else(degenerate)?;
-            // parry accepts coplanar points; a hull without volume cannot be checked.
-            let extent = points.iter().fold(0.0_f64, |m, p| m.max(p.abs().max_element()));
-            if hull.mass_properties(1.0).mass() <= 1e-12 * extent.powi(3).max(f64::MIN_POSITIVE) {
-                return Err(degenerate());
-            }
-            (hull, Isometry3::identity())
+            let what = path.display().to_string();
+            (convex_hull(owner, &read_vertices(&path, *scale)?, &what)?, Isometry3::identity())
         }
     })
+}
+
+/// The convex hull of `points` (of `what`), refused when it has no volume.
+fn convex_hull(owner: &str, points: &[[f64; 3]], what: &str) -> Result<SharedShape, RobotError> {
+    let points: Vec<Vector> = points.iter().map(|p| Vector::new(p[0], p[1], p[2])).collect();
+    let degenerate = || RobotError::BadGeometry {
+        owner: owner.to_string(),
+        why: format!("the convex hull of {what} is degenerate (flat or a single point)"),
+    };
+    let hull = SharedShape::convex_hull(&points).ok_or_else(degenerate)?;
+    // parry accepts coplanar points; a hull without volume cannot be checked.
+    let extent = points.iter().fold(0.0_f64, |m, p| m.max(p.abs().max_element()));
+    if hull.mass_properties(1.0).mass() <= 1e-12 * extent.powi(3).max(f64::MIN_POSITIVE) {
+        return Err(degenerate());
+    }
+    Ok(hull)
+}
+
+/// Checks that `spec` makes a collision shape (dimensions, mesh file, a hull with volume)
+/// without building a scene; `owner` names it in the error.
+pub fn check_shape(owner: &str, spec: &ShapeSpec, meshes: &MeshResolver) -> Result<(), RobotError> {
+    build_shape(owner, spec, meshes).map(|_| ())
 }
 
 fn place(

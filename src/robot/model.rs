@@ -91,7 +91,8 @@ pub struct Joint {
 
 /// A collision shape (m), centred at its frame's origin. In scene files:
 /// `{"box": {"size": [x, y, z]}}`, `{"sphere": {"radius": r}}`, `{"cylinder": {…}}`,
-/// `{"capsule": {…}}`, `{"mesh": {"filename": …, "scale": [1, 1, 1]}}`.
+/// `{"capsule": {…}}`, `{"cone": {"radius": r, "length": l}}`,
+/// `{"mesh": {"filename": …, "scale": [1, 1, 1]}}`, `{"convex": {"points": [[x, y, z], …]}}`.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ShapeSpec {
@@ -118,6 +119,19 @@ pub enum ShapeSpec {
         radius: f64,
         /// Cylinder length.
         length: f64,
+    },
+    /// A cone along z, tip at `+length/2`, base of `radius` at `-length/2`
+    /// (`shape_msgs/SolidPrimitive` CONE).
+    Cone {
+        /// Radius of the base.
+        radius: f64,
+        /// Height.
+        length: f64,
+    },
+    /// The convex hull of points (a mesh or prism received as a message).
+    Convex {
+        /// The points (m).
+        points: Vec<[f64; 3]>,
     },
     /// A mesh file (STL or OBJ), used as its convex hull.
     Mesh {
@@ -153,6 +167,24 @@ impl ShapeSpec {
                     Ok(())
                 } else {
                     Err(bad("capsule length", *length))
+                }
+            }
+            ShapeSpec::Cone { radius, length } => {
+                pos("cone radius", *radius).and(pos("cone length", *length))
+            }
+            ShapeSpec::Convex { points } => {
+                if points.len() < 4 {
+                    return Err(RobotError::BadGeometry {
+                        owner: owner.to_string(),
+                        why: format!("a convex hull needs at least 4 points, got {}", points.len()),
+                    });
+                }
+                match points.iter().flatten().find(|v| !v.is_finite()) {
+                    Some(v) => Err(RobotError::BadGeometry {
+                        owner: owner.to_string(),
+                        why: format!("a point coordinate is {v}"),
+                    }),
+                    None => Ok(()),
                 }
             }
             ShapeSpec::Mesh { scale, .. } => scale.iter().try_for_each(|&s| pos("mesh scale", s)),

@@ -11,6 +11,8 @@ use std::sync::Arc;
 pub const DEFAULT_INFLUENCE_M: f64 = 0.1;
 /// Default sampling period of the clearance check (s).
 pub const DEFAULT_CHECK_DT_S: f64 = 1e-3;
+/// Default [`RobotSetup::dense_fraction`].
+pub const DEFAULT_DENSE_FRACTION: f64 = 0.5;
 
 /// A robot problem's robot.
 #[derive(Debug, Clone)]
@@ -27,6 +29,10 @@ pub struct RobotSetup {
     pub influence_m: f64,
     /// Sampling period (s) of the independent clearance check.
     pub check_dt_s: f64,
+    /// After the SCP, a distance sample is added wherever the clearance checked every
+    /// `check_dt_s` is below this fraction of `min_distance` (then the SCP runs again, at
+    /// most 3 rounds). 0.5 by default; 1 asks for `min_distance` between samples too.
+    pub dense_fraction: f64,
     /// Task-space constraints.
     pub tasks: Vec<TaskConstraint>,
     /// Point subgraphs whose point (an IK solution, the relaxation's surrogate) the nonlinear
@@ -41,6 +47,7 @@ impl PartialEq for RobotSetup {
             && self.self_collision == other.self_collision
             && self.influence_m == other.influence_m
             && self.check_dt_s == other.check_dt_s
+            && self.dense_fraction == other.dense_fraction
             && self.tasks == other.tasks
             && self.released == other.released
     }

@@ -3,9 +3,70 @@
 
 use super::files::{read_yaml, FileError};
 use super::request::PlannerDefaults;
+use crate::robot::scene::PoseFile;
 use crate::trajopt::SolverOptions;
+use nalgebra::Isometry3;
 use serde::Deserialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// Where a replan starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ReplanFrom {
+    /// The active trajectory's state `latency_s` ahead of now (default).
+    #[default]
+    Trajectory,
+    /// The latest `/joint_states` (positions, and velocities if given).
+    JointState,
+}
+
+/// Obstacles from `collision_object` and replanning around them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObstacleSettings {
+    /// Minimum signed distance (m) between the robot and reported obstacles, enforced at
+    /// samples in the nonlinear rounding and checked along active trajectories (default 0.02).
+    pub min_distance_m: f64,
+    /// Pairs farther than `min_distance_m + influence_m` are left out of a linearization (m, 0.1).
+    pub influence_m: f64,
+    /// Sampling period of the clearance checks (s, default 0.005).
+    pub check_dt_s: f64,
+    /// Replan when an update brings an obstacle within `min_distance_m` of the active
+    /// trajectory (default true).
+    pub replan: bool,
+    /// Where a replan starts.
+    pub replan_from: ReplanFrom,
+    /// How far ahead of the check a replan starts on the trajectory (s, default 1.0).
+    pub latency_s: f64,
+    /// Updates within this window after the first are handled together (s, default 0.05).
+    pub coalesce_s: f64,
+}
+
+impl Default for ObstacleSettings {
+    fn default() -> Self {
+        Self {
+            min_distance_m: 0.02,
+            influence_m: 0.1,
+            check_dt_s: 0.005,
+            replan: true,
+            replan_from: ReplanFrom::Trajectory,
+            latency_s: 1.0,
+            coalesce_s: 0.05,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct ObstacleFile {
+    min_distance_m: Option<f64>,
+    influence_m: Option<f64>,
+    check_dt_s: Option<f64>,
+    replan: Option<bool>,
+    replan_from: Option<ReplanFrom>,
+    latency_s: Option<f64>,
+    coalesce_s: Option<f64>,
+}
 
 /// Which request/reply framing of ROS 2 services to speak (ros2-client's service mappings).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
@@ -58,6 +119,22 @@ struct File {
     robot_description_topic: String,
     #[serde(default)]
     planner: PlannerFile,
+    #[serde(default)]
+    scene_file: Option<PathBuf>,
+    #[serde(default)]
+    mesh_roots: Vec<PathBuf>,
+    #[serde(default = "default_collision_object")]
+    collision_object_topic: String,
+    #[serde(default)]
+    base_frame: Option<String>,
+    #[serde(default)]
+    static_transforms: BTreeMap<String, PoseFile>,
+    #[serde(default)]
+    obstacles: ObstacleFile,
+}
+
+fn default_collision_object() -> String {
+    "/collision_object".into()
 }
 
 fn default_node_name() -> String {
@@ -99,6 +176,21 @@ pub struct NodeConfig {
     pub robot_description_topic: String,
     /// Planner defaults.
     pub planner: PlannerDefaults,
+    /// Scene file (`gcs-planner/scene@1`) whose attachments (e.g. the gripper), frames and
+    /// allowed collisions complete the robot's collision model; its obstacles are left to the
+    /// regions.
+    pub scene_file: Option<PathBuf>,
+    /// Directories searched for mesh files of the robot description (the URDF file's own
+    /// directory is always searched).
+    pub mesh_roots: Vec<PathBuf>,
+    /// Topic of `moveit_msgs/CollisionObject` updates.
+    pub collision_object_topic: String,
+    /// Frame collision objects are posed in (default: the URDF's root link).
+    pub base_frame: Option<String>,
+    /// Other frames objects may be given in: their poses in the base frame.
+    pub static_transforms: BTreeMap<String, Isometry3<f64>>,
+    /// Minimum distance and replanning.
+    pub obstacles: ObstacleSettings,
 }
 
 fn topic_ok(t: &str) -> bool {
@@ -123,6 +215,7 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
     for (k, t) in [
         ("joint_states_topic", &f.joint_states_topic),
         ("robot_description_topic", &f.robot_description_topic),
+        ("collision_object_topic", &f.collision_object_topic),
     ] {
         if !topic_ok(t) {
             return Err(bad(k, format!("`{t}` is not an absolute ROS 2 topic name")));
@@ -140,29 +233,29 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
     let d = PlannerDefaults::default();
     let pf = &f.planner;
     let pos = |k: &str, v: Option<f64>, def: f64| match v {
-        Some(x) if !(x.is_finite() && x > 0.0) => {
-            Err(bad(&format!("planner.{k}"), format!("{x} must be > 0")))
-        }
+        Some(x) if !(x.is_finite() && x > 0.0) => Err(bad(k, format!("{x} must be > 0"))),
         Some(x) => Ok(x),
         None => Ok(def),
     };
     let nonneg = |k: &str, v: Option<f64>, def: f64| match v {
-        Some(x) if !(x.is_finite() && x >= 0.0) => {
-            Err(bad(&format!("planner.{k}"), format!("{x} must be ≥ 0")))
-        }
+        Some(x) if !(x.is_finite() && x >= 0.0) => Err(bad(k, format!("{x} must be ≥ 0"))),
         Some(x) => Ok(x),
         None => Ok(def),
     };
     let planner = PlannerDefaults {
         order: pf.order.unwrap_or(d.order),
-        h_min: pos("h_min", pf.h_min, d.h_min)?,
-        h_max: pos("h_max", pf.h_max, d.h_max)?,
+        h_min: pos("planner.h_min", pf.h_min, d.h_min)?,
+        h_max: pos("planner.h_max", pf.h_max, d.h_max)?,
         continuity_order: pf.continuity_order.unwrap_or(d.continuity_order),
-        time_weight: nonneg("time_weight", pf.time_weight, d.time_weight)?,
-        path_length_weight: nonneg("path_length_weight", pf.path_length_weight, d.path_length_weight)?,
-        smoothness_weight: nonneg("smoothness_weight", pf.smoothness_weight, d.smoothness_weight)?,
+        time_weight: nonneg("planner.time_weight", pf.time_weight, d.time_weight)?,
+        path_length_weight: nonneg(
+            "planner.path_length_weight",
+            pf.path_length_weight,
+            d.path_length_weight,
+        )?,
+        smoothness_weight: nonneg("planner.smoothness_weight", pf.smoothness_weight, d.smoothness_weight)?,
         smoothness_order: pf.smoothness_order.unwrap_or(d.smoothness_order),
-        time_limit_s: pos("time_limit_s", pf.time_limit_s, d.time_limit_s)?,
+        time_limit_s: pos("planner.time_limit_s", pf.time_limit_s, d.time_limit_s)?,
         solver: SolverOptions {
             nonlinear: pf.nonlinear.unwrap_or(true),
             max_rounded_paths: pf.max_rounded_paths.unwrap_or(d.solver.max_rounded_paths),
@@ -182,6 +275,24 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
             format!("{} must be below the order", planner.continuity_order),
         ));
     }
+    let od = ObstacleSettings::default();
+    let of = &f.obstacles;
+    let obstacles = ObstacleSettings {
+        min_distance_m: pos("obstacles.min_distance_m", of.min_distance_m, od.min_distance_m)?,
+        influence_m: pos("obstacles.influence_m", of.influence_m, od.influence_m)?,
+        check_dt_s: pos("obstacles.check_dt_s", of.check_dt_s, od.check_dt_s)?,
+        replan: of.replan.unwrap_or(od.replan),
+        replan_from: of.replan_from.unwrap_or(od.replan_from),
+        latency_s: nonneg("obstacles.latency_s", of.latency_s, od.latency_s)?,
+        coalesce_s: nonneg("obstacles.coalesce_s", of.coalesce_s, od.coalesce_s)?,
+    };
+    let mut static_transforms = BTreeMap::new();
+    for (frame, p) in &f.static_transforms {
+        let x = p
+            .to_isometry(&format!("static_transforms.{frame}"))
+            .map_err(|e| bad(&format!("static_transforms.{frame}"), e.to_string()))?;
+        static_transforms.insert(frame.clone(), x);
+    }
     Ok(NodeConfig {
         node_name: f.node_name,
         robot_description_file: f.robot_description_file.as_deref().map(resolve),
@@ -192,6 +303,12 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
         joint_states_topic: f.joint_states_topic,
         robot_description_topic: f.robot_description_topic,
         planner,
+        scene_file: f.scene_file.as_deref().map(resolve),
+        mesh_roots: f.mesh_roots.iter().map(|p| resolve(p)).collect(),
+        collision_object_topic: f.collision_object_topic,
+        base_frame: f.base_frame,
+        static_transforms,
+        obstacles,
     })
 }
 
@@ -223,6 +340,15 @@ mod tests {
         assert!(try_one("regions_file: r.json\ntrajectory_period_s: 0\n")
             .unwrap_err()
             .contains("trajectory_period_s"));
+        assert!(try_one("regions_file: r.json\nobstacles: {min_distance_m: -0.1}\n")
+            .unwrap_err()
+            .contains("obstacles.min_distance_m"));
+        assert!(try_one("regions_file: r.json\nobstacles: {replan_from: nowhere}\n")
+            .unwrap_err()
+            .contains("replan_from"));
+        assert!(try_one("regions_file: r.json\nstatic_transforms: {cam: {xyz: [0, 0, .nan]}}\n")
+            .unwrap_err()
+            .contains("static_transforms.cam"));
         assert!(try_one("regions_file: r.json\nplanner: {h_min: -1}\n")
             .unwrap_err()
             .contains("planner.h_min"));

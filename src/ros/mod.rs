@@ -3,8 +3,14 @@
 
 pub mod config;
 pub mod files;
+pub mod jobs;
 pub mod joints;
 pub mod msgs;
 pub mod node;
+pub mod objects;
 pub mod regions;
+pub mod replan;
 pub mod request;
+pub mod scene_msgs;
+pub mod state;
+pub mod world;

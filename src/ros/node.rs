@@ -1,14 +1,17 @@
-//! The ROS 2 node (ros2-client, pure Rust): subscribes to the robot description and joint
-//! states, serves `/<node>/plan` (`gcs_planner_msgs/srv/PlanTrajectory`), publishes each
-//! planned trajectory on `/<node>/trajectory` and its state on `/<node>/status`. Planning runs
-//! on blocking worker threads; the message loop never waits for it.
+//! The ROS 2 node (ros2-client, pure Rust): subscribes to the robot description, joint
+//! states and collision objects, serves `/<node>/plan` (`gcs_planner_msgs/srv/PlanTrajectory`),
+//! publishes each planned trajectory on `/<node>/trajectory` and its state on `/<node>/status`.
+//! After obstacle updates (coalesced) it checks the active trajectory and replans it when an
+//! obstacle comes within `min_distance`. Planning runs on blocking worker threads; the
+//! message loop never waits for it, and at most one check or replan runs at a time.
 
 use super::config::{Mapping, NodeConfig};
-use super::joints::{joint_limits_from_urdf, JointLimits};
+use super::jobs::{plan_problem, watch, Planned, Watch};
 use super::msgs::*;
-use super::regions::{read_region_file, RegionSet};
-use super::request::{problem_for_request, response_for_result, start_configuration};
-use crate::trajopt::{plan, PlannerSettings};
+use super::regions::read_region_file;
+use super::scene_msgs::*;
+use super::state::State;
+use super::world::attachments_scene;
 use futures::stream::{FuturesUnordered, StreamExt};
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
@@ -31,6 +34,7 @@ impl Message for BezierSegment {}
 impl Message for BezierTrajectory {}
 impl Message for PlanTrajectoryRequest {}
 impl Message for PlanTrajectoryResponse {}
+impl Message for CollisionObject {}
 
 /// Why the node could not start.
 #[derive(Debug, Error)]
@@ -47,53 +51,6 @@ fn ros<E: std::fmt::Debug>(e: E) -> NodeError {
     NodeError::Ros(format!("{e:?}"))
 }
 
-/// What the node knows.
-struct State {
-    limits: Option<JointLimits>,
-    latest: Option<JointState>,
-    regions: RegionSet,
-    last_error: String,
-    served: u64,
-}
-
-impl State {
-    fn status(&self, node: &str) -> StringMsg {
-        let robot = match &self.limits {
-            Some(l) => format!("\"{} joints\"", l.len()),
-            None => "null".into(),
-        };
-        let ready = self.limits.is_some();
-        StringMsg {
-            data: format!(
-                "{{\"node\": \"{node}\", \"ready\": {ready}, \"robot\": {robot}, \"regions\": {}, \"served\": {}, \"last_error\": {:?}}}",
-                self.regions.regions.len(),
-                self.served,
-                self.last_error
-            ),
-        }
-    }
-
-    fn set_robot(&mut self, text: &str, source: &str) {
-        match joint_limits_from_urdf(text) {
-            Ok(l) if l.names == self.regions.joint_order => {
-                info!(joints = l.len(), source, "robot description loaded");
-                self.limits = Some(l);
-            }
-            Ok(l) => {
-                self.last_error = format!(
-                    "{source}: joints {:?} do not match the regions' joint order {:?}; description ignored",
-                    l.names, self.regions.joint_order
-                );
-                warn!("{}", self.last_error);
-            }
-            Err(e) => {
-                self.last_error = format!("{source}: {e}; description ignored");
-                warn!("{}", self.last_error);
-            }
-        }
-    }
-}
-
 fn reliable(depth: usize, durability: Durability) -> QosProfile {
     QosProfile::publisher_default()
         .reliability_reliable(WhenFull::DEFAULT)
@@ -105,41 +62,27 @@ fn abs_name(full: &str) -> Result<Name, NodeError> {
     Name::parse(full).map_err(|e| NodeError::Ros(format!("topic name `{full}`: {e:?}")))
 }
 
-/// Answers a request at once when it cannot be planned, else plans it on a worker thread.
-fn prepare(
-    state: &State,
-    req: &PlanTrajectoryRequest,
-    defaults: &super::request::PlannerDefaults,
-) -> Result<(crate::trajopt::Problem, Vec<String>), Box<PlanTrajectoryResponse>> {
-    let fail = |code: i32, message: String| {
-        Box::new(PlanTrajectoryResponse {
-            request_id: req.request_id.clone(),
-            error_code: code,
-            message,
-            ..Default::default()
-        })
-    };
-    let Some(limits) = &state.limits else {
-        return Err(fail(error_codes::FAILURE, "no robot description yet".into()));
-    };
-    let q0 = start_configuration(req, state.latest.as_ref(), limits).map_err(|r| fail(r.code, r.message))?;
-    let problem = problem_for_request(req, &q0, limits, &state.regions.regions, defaults)
-        .map_err(|r| fail(r.code, r.message))?;
-    Ok((problem, limits.names.clone()))
-}
-
 /// Runs the node until Ctrl-C.
 pub fn run_node(cfg: &NodeConfig) -> Result<(), NodeError> {
     let regions = read_region_file(&cfg.regions_file).map_err(|e| NodeError::Data(e.to_string()))?;
-    let mut state = State { limits: None, latest: None, regions, last_error: String::new(), served: 0 };
+    let attachments = attachments_scene(cfg.scene_file.as_deref()).map_err(NodeError::Data)?;
+    let mut state = State::new(regions, attachments);
     if let Some(f) = &cfg.robot_description_file {
         let text =
             std::fs::read_to_string(f).map_err(|e| NodeError::Data(format!("{}: {e}", f.display())))?;
-        state.set_robot(&text, &f.display().to_string());
+        state.set_robot(&text, &f.display().to_string(), cfg);
     }
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(ros)?;
     let local = tokio::task::LocalSet::new();
     local.block_on(&rt, serve(cfg, state))
+}
+
+/// A finished blocking job.
+enum Done {
+    /// A planned request.
+    Plan { id: RmwRequestId, req: Box<PlanTrajectoryRequest>, planned: Box<Planned>, received: Instant },
+    /// A watch of plan `plan_id` started at `started` (the update it answers at `update`).
+    Watch { plan_id: u64, watch: Box<Watch>, started: Instant, update: Option<Instant> },
 }
 
 async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
@@ -204,16 +147,33 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
     };
     publish_status(&state);
 
+    let obj_qos = reliable(100, Durability::Volatile);
+    let obj_topic = node
+        .create_topic(
+            &abs_name(&cfg.collision_object_topic)?,
+            MessageTypeName::new("moveit_msgs", "CollisionObject"),
+            &obj_qos,
+        )
+        .map_err(ros)?;
+    let obj_sub = node.create_subscription::<CollisionObject>(&obj_topic, Some(obj_qos)).map_err(ros)?;
+
     let mut desc_stream = std::pin::pin!(desc_sub.async_stream());
     let mut js_stream = std::pin::pin!(js_sub.async_stream());
+    let mut obj_stream = std::pin::pin!(obj_sub.async_stream());
     let mut requests = std::pin::pin!(server.receive_request_stream());
     let mut pending = FuturesUnordered::new();
     let mut tick = tokio::time::interval(std::time::Duration::from_secs(1));
+    let mut fast = tokio::time::interval(std::time::Duration::from_millis(10));
+    let publish_traj = |msg: JointTrajectory| {
+        if let Err(e) = traj_pub.publish(msg) {
+            warn!("trajectory publish failed: {e:?}");
+        }
+    };
     loop {
         tokio::select! {
             Some(msg) = desc_stream.next() => match msg {
                 Ok((m, _)) => {
-                    state.set_robot(&m.data, &cfg.robot_description_topic);
+                    state.set_robot(&m.data, &cfg.robot_description_topic, cfg);
                     publish_status(&state);
                 }
                 Err(e) => warn!("robot_description: unreadable sample: {e:?}"),
@@ -222,11 +182,25 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                 Ok((m, _)) => state.latest = Some(m),
                 Err(e) => warn!("joint_states: unreadable sample: {e:?}"),
             },
+            Some(msg) = obj_stream.next() => match msg {
+                Ok((m, _)) => state.apply_object(&m),
+                Err(e) => {
+                    state.updates.1 += 1;
+                    warn!("collision_object: unreadable sample: {e:?}");
+                }
+            },
             Some(req) = requests.next() => match req {
                 Ok((id, req)) => {
                     let received = Instant::now();
-                    match prepare(&state, &req, &cfg.planner) {
-                        Err(resp) => {
+                    match (state.prepare(&req, cfg), state.context(cfg)) {
+                        (Ok(problem), Some(ctx)) => {
+                            let job = tokio::task::spawn_blocking(move || {
+                                let planned = plan_problem(&req, &problem, &ctx, Header::default());
+                                Done::Plan { id, req: Box::new(req), planned: Box::new(planned), received }
+                            });
+                            pending.push(job);
+                        }
+                        (Err(resp), _) => {
                             warn!(request = req.request_id.as_str(), code = resp.error_code, "{}", resp.message);
                             state.last_error.clone_from(&resp.message);
                             state.served += 1;
@@ -234,46 +208,60 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                                 warn!("response not sent: {e:?}");
                             }
                         }
-                        Ok((problem, names)) => {
-                            let (period, max_points) = (cfg.trajectory_period_s, cfg.trajectory_max_points);
-                            let job = tokio::task::spawn_blocking(move || {
-                                let result = plan(&problem, &PlannerSettings::default());
-                                // Keep messages under 64 KiB (see `trajectory_max_points`).
-                                let duration = result.trajectory.as_ref().map_or(0.0, |t| t.duration());
-                                let period = period.max(duration / max_points as f64);
-                                let resp = response_for_result(&req, &result, &problem, &names, period, Header::default());
-                                (id, resp)
-                            });
-                            pending.push(async move { (job.await, received) });
-                        }
+                        (Ok(_), None) => warn!("no planning context (no robot)"),
                     }
                 }
                 Err(e) => warn!("plan: unreadable request: {e:?}"),
             },
-            Some((done, received)) = pending.next(), if !pending.is_empty() => {
-                let Ok((id, resp)): Result<(RmwRequestId, PlanTrajectoryResponse), _> = done else {
+            Some(done) = pending.next(), if !pending.is_empty() => {
+                let Ok(done) = done else {
                     warn!("a planning job panicked");
+                    state.watching = false;
                     continue;
                 };
-                info!(
-                    request = resp.request_id.as_str(),
-                    code = resp.error_code,
-                    solve_s = resp.planning_time,
-                    total_s = received.elapsed().as_secs_f64(),
-                    "{}", resp.message
-                );
-                if resp.error_code == error_codes::SUCCESS {
-                    if let Err(e) = traj_pub.publish(resp.trajectory.clone()) {
-                        warn!("trajectory publish failed: {e:?}");
+                match done {
+                    Done::Plan { id, req, planned, received } => {
+                        let resp = planned.response;
+                        info!(
+                            request = resp.request_id.as_str(),
+                            code = resp.error_code,
+                            solve_s = resp.planning_time,
+                            total_s = received.elapsed().as_secs_f64(),
+                            "{}", resp.message
+                        );
+                        if let Some(traj) = planned.trajectory {
+                            publish_traj(resp.trajectory.clone());
+                            state.activate(*req, traj, Instant::now(), 0);
+                        } else {
+                            state.last_error.clone_from(&resp.message);
+                        }
+                        state.served += 1;
+                        if let Err(e) = server.async_send_response(id, resp).await {
+                            warn!("response not sent: {e:?}");
+                        }
                     }
-                } else {
-                    state.last_error.clone_from(&resp.message);
-                }
-                state.served += 1;
-                if let Err(e) = server.async_send_response(id, resp).await {
-                    warn!("response not sent: {e:?}");
+                    Done::Watch { plan_id, watch, started, update } => {
+                        state.watching = false;
+                        handle_watch(&mut state, plan_id, *watch, started, update, &publish_traj);
+                    }
                 }
                 publish_status(&state);
+            },
+            _ = fast.tick() => {
+                if !state.watching && state.settle(cfg.obstacles.coalesce_s, Instant::now()) {
+                    if let (Some(plan), Some(ctx)) = (state.active.clone(), state.context(cfg)) {
+                        state.watching = true;
+                        let (setup, settings, latest) = (state.setup.clone(), cfg.obstacles.clone(), state.latest.clone());
+                        let update = state.last_update;
+                        let job = tokio::task::spawn_blocking(move || {
+                            let started = Instant::now();
+                            let w = watch(&plan, setup.as_ref(), &ctx, &settings, latest.as_ref(), started);
+                            Done::Watch { plan_id: plan.id, watch: Box::new(w), started, update }
+                        });
+                        pending.push(job);
+                    }
+                    publish_status(&state);
+                }
             },
             _ = tick.tick() => publish_status(&state),
             _ = tokio::signal::ctrl_c() => {
@@ -282,4 +270,71 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
             }
         }
     }
+}
+
+/// Acts on a finished watch of plan `plan_id`.
+fn handle_watch(
+    state: &mut State,
+    plan_id: u64,
+    w: Watch,
+    started: Instant,
+    update: Option<Instant>,
+    publish: &impl Fn(JointTrajectory),
+) {
+    let Some(active) = state.active.as_mut().filter(|p| p.id == plan_id) else {
+        info!(plan_id, "a watch finished for a plan that is no longer active; ignored");
+        return;
+    };
+    match w {
+        Watch::Clear(c) => {
+            if !active.safe {
+                active.safe = true;
+                state.set_event(format!("clear: plan {plan_id} is clear of the obstacles again"));
+            }
+            if let Some(c) = c {
+                info!(plan_id, min_m = c.min_m, at_s = c.at_s, "active trajectory clear");
+            }
+        }
+        Watch::Blocked(c, why) => {
+            active.safe = false;
+            let e = format!(
+                "unsafe: plan {plan_id} comes within {:.4} m of an obstacle at t = {:.3} s and was not replanned: {why}",
+                c.min_m, c.at_s
+            );
+            state.last_error.clone_from(&e);
+            state.set_event(e);
+        }
+        Watch::Replanned { clearance, request, planned, from_s } => {
+            let Some(traj) = planned.trajectory else { return };
+            let (origin, replans) =
+                (active.origin + std::time::Duration::from_secs_f64(from_s), active.replans + 1);
+            let mut msg = planned.response.trajectory;
+            // The new trajectory starts where the old one is at `from_s`.
+            msg.header.stamp = wall_time_at(origin);
+            publish(msg);
+            let latency = update.map_or(0.0, |u| u.elapsed().as_secs_f64());
+            let late = Instant::now().saturating_duration_since(origin).as_secs_f64();
+            let id = state.activate(*request, traj, origin, replans);
+            state.set_event(format!(
+                "replanned: plan {plan_id} came within {:.4} m of an obstacle at t = {:.3} s; plan {id} starts at its t = {from_s:.3} s; \
+                 solve {:.3} s, {latency:.3} s after the update{}",
+                clearance.min_m,
+                clearance.at_s,
+                planned.response.planning_time,
+                if late > 0.0 { format!(", {late:.3} s after its start (late)") } else { String::new() }
+            ));
+            let _ = started;
+        }
+    }
+}
+
+/// The wall-clock time of `at`.
+fn wall_time_at(at: Instant) -> Time {
+    let now = std::time::SystemTime::now();
+    let t = match at.checked_duration_since(Instant::now()) {
+        Some(ahead) => now + ahead,
+        None => now - Instant::now().saturating_duration_since(at),
+    };
+    let d = t.duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+    Time { sec: i32::try_from(d.as_secs()).unwrap_or(i32::MAX), nanosec: d.subsec_nanos() }
 }

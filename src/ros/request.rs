@@ -159,6 +159,33 @@ pub fn start_configuration(
     Ok(q)
 }
 
+/// The start velocity (rad/s, robot order) of the state [`start_configuration`] uses: `None`
+/// when it gives none or all are zero (the start is at rest).
+pub fn start_velocity(
+    req: &PlanTrajectoryRequest,
+    latest: Option<&JointState>,
+    limits: &JointLimits,
+) -> Result<Option<DVector<f64>>, Rejection> {
+    let state = if req.start.name.is_empty() { latest } else { Some(&req.start) };
+    let Some(state) = state.filter(|s| !s.velocity.is_empty()) else { return Ok(None) };
+    if state.velocity.len() != state.name.len() {
+        return Err(reject(
+            codes::INVALID_ROBOT_STATE,
+            format!("start: {} names but {} velocities", state.name.len(), state.velocity.len()),
+        ));
+    }
+    let mut v = DVector::zeros(limits.len());
+    for (n, &x) in state.name.iter().zip(&state.velocity) {
+        if let Some(i) = limits.index(n) {
+            if !x.is_finite() {
+                return Err(reject(codes::INVALID_ROBOT_STATE, format!("start: velocity of `{n}` is {x}")));
+            }
+            v[i] = x;
+        }
+    }
+    Ok((v.amax() > 0.0).then_some(v))
+}
+
 /// A goal as a convex set in robot order.
 fn goal_set(g: &JointGoal, k: usize, order: &[usize]) -> Result<ConvexSet, Rejection> {
     let code = codes::INVALID_GOAL_CONSTRAINTS;
@@ -200,10 +227,23 @@ fn weight(v: f64, default: f64, what: &str) -> Result<f64, Rejection> {
     Ok(if v < 0.0 { default } else { v })
 }
 
-/// The planning problem of `req` from configuration `start` among `regions`.
+/// The planning problem of `req` from configuration `start` (at rest) among `regions`.
 pub fn problem_for_request(
     req: &PlanTrajectoryRequest,
     start: &DVector<f64>,
+    limits: &JointLimits,
+    regions: &[ConvexSet],
+    d: &PlannerDefaults,
+) -> Result<Problem, Rejection> {
+    problem_for_request_from(req, start, None, limits, regions, d)
+}
+
+/// [`problem_for_request`] from a moving start: the trajectory leaves `start` with velocity
+/// `start_velocity` (rad/s; `None`: at rest). Acceleration at the start is left free.
+pub fn problem_for_request_from(
+    req: &PlanTrajectoryRequest,
+    start: &DVector<f64>,
+    start_velocity: Option<&DVector<f64>>,
     limits: &JointLimits,
     regions: &[ConvexSet],
     d: &PlannerDefaults,
@@ -243,6 +283,23 @@ pub fn problem_for_request(
         },
     };
     let v = DVector::from_iterator(n, limits.velocity.iter().map(|v| v * vs));
+    if let Some(v0) = start_velocity {
+        if v0.len() != n {
+            return Err(reject(
+                codes::INVALID_ROBOT_STATE,
+                format!("start: {} velocities for {n} joints", v0.len()),
+            ));
+        }
+        if let Some(i) = (0..n).find(|&i| v0[i].abs() > v[i]) {
+            return Err(reject(
+                codes::INVALID_ROBOT_STATE,
+                format!(
+                    "start: velocity {} of `{}` exceeds the (scaled) limit {}",
+                    v0[i], limits.names[i], v[i]
+                ),
+            ));
+        }
+    }
     let acc: Vec<f64> = limits.acceleration.iter().map(|a| a * a_s).collect();
     let derivative_bounds = if acc.iter().all(|a| a.is_finite()) {
         vec![DerivativeBound { order: 2, bounds: Bounds::symmetric(DVector::from_vec(acc)), h0: 1.0 }]
@@ -279,14 +336,18 @@ pub fn problem_for_request(
         });
         let leg = subgraphs.len() - 1;
         let from = if k == 0 { 0 } else { leg - 1 };
-        let stops_before = k == 0 || req.goals[k - 1].stop;
+        let moving_start = k == 0 && start_velocity.is_some();
+        let stops_before = (k == 0 && !moving_start) || (k > 0 && req.goals[k - 1].stop);
         let zero = if stops_before { 2 } else { 0 };
         connections.push(Connection {
             from,
             to: leg,
             zero_derivatives: zero,
             subspace: if k == 0 { None } else { Some(goals[k - 1].clone()) },
-            velocity_bounds: None,
+            // The start velocity, exactly (r'(0) = h·v0 is linear in the control points and h).
+            velocity_bounds: start_velocity
+                .filter(|_| k == 0)
+                .map(|v0| Bounds { lb: v0.clone(), ub: v0.clone() }),
             continuity_order: if stops_before || k == 0 { 0 } else { d.continuity_order },
         });
         if k == last {

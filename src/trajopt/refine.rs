@@ -202,9 +202,9 @@ impl<'m> PathProgram<'m> {
     }
 
     /// Robots only: checks the clearance of `x` every `check_dt` s along each segment and adds
-    /// a distance sample at the worst point of every stretch where it is below half of
-    /// `min_distance` (the rounding's samples alone can let the robot touch an obstacle between
-    /// them). Returns the number of samples added.
+    /// a distance sample at the worst point of every stretch where it is below
+    /// `dense_fraction · min_distance` (the rounding's samples alone can let the robot touch an
+    /// obstacle between them). Returns the number of samples added.
     pub fn add_dense_distance_samples(&mut self, x: &[f64]) -> usize {
         let Some(robot) = self.robot else { return 0 };
         let Some(d_min) = robot.min_distance else { return 0 };
@@ -218,7 +218,7 @@ impl<'m> PathProgram<'m> {
                 let s = i as f64 / n as f64;
                 let q = DistanceTerm::new(l, s).point(x);
                 let d = robot.clearance(q.as_slice()).map_or(f64::INFINITY, |d| d.distance);
-                if d < 0.5 * d_min {
+                if d < robot.dense_fraction * d_min {
                     worst = Some(worst.map_or((d, s), |w| if d < w.0 { (d, s) } else { w }));
                 } else if let Some((_, s_worst)) = worst.take() {
                     added.push(DistanceTerm::new(l, s_worst));

@@ -1,0 +1,255 @@
+//! What the node knows between messages: the robot, the latest joint state, the regions, the
+//! reported obstacles, the active trajectory, and the status it reports on `~/status`.
+
+use super::config::NodeConfig;
+use super::jobs::PlanContext;
+use super::joints::{joint_limits_from_urdf, JointLimits};
+use super::msgs::{error_codes, JointState, PlanTrajectoryRequest, PlanTrajectoryResponse, StringMsg};
+use super::objects::WorldObjects;
+use super::regions::RegionSet;
+use super::replan::ActivePlan;
+use super::request::{problem_for_request_from, start_configuration, start_velocity};
+use super::scene_msgs::CollisionObject;
+use super::world::CollisionWorld;
+use crate::robot::{RobotSetup, SceneFile};
+use crate::trajopt::Problem;
+use std::sync::Arc;
+use std::time::Instant;
+use tracing::{info, warn};
+
+/// The node's state.
+pub struct State {
+    /// The robot's joints, once a description was read.
+    pub limits: Option<JointLimits>,
+    /// The latest `/joint_states`.
+    pub latest: Option<JointState>,
+    /// The region graph.
+    pub regions: Arc<RegionSet>,
+    /// The configured attachments (scene file without its obstacles).
+    pub attachments: SceneFile,
+    /// The robot's collision model and the reported objects.
+    pub world: Option<CollisionWorld>,
+    /// The robot among the objects, as of the last handled update (None: no objects).
+    pub setup: Option<Arc<RobotSetup>>,
+    /// The first obstacle update not yet handled.
+    pub changed_at: Option<Instant>,
+    /// The latest obstacle update.
+    pub last_update: Option<Instant>,
+    /// The trajectory being watched.
+    pub active: Option<ActivePlan>,
+    /// A watch (check or replan) job is running.
+    pub watching: bool,
+    /// Plan ids handed out.
+    pub next_id: u64,
+    /// The last error, for `~/status`.
+    pub last_error: String,
+    /// Requests answered.
+    pub served: u64,
+    /// Obstacle updates applied and refused.
+    pub updates: (u64, u64),
+    /// The last event (replanned, replan failed, blocked, clear) and how many so far.
+    pub event: (String, u64),
+}
+
+impl State {
+    /// A state with the regions and the configured attachments.
+    pub fn new(regions: RegionSet, attachments: SceneFile) -> Self {
+        State {
+            limits: None,
+            latest: None,
+            regions: Arc::new(regions),
+            attachments,
+            world: None,
+            setup: None,
+            changed_at: None,
+            last_update: None,
+            active: None,
+            watching: false,
+            next_id: 0,
+            last_error: String::new(),
+            served: 0,
+            updates: (0, 0),
+            event: (String::new(), 0),
+        }
+    }
+
+    /// The `~/status` message (JSON).
+    pub fn status(&self, node: &str) -> StringMsg {
+        let robot = match &self.limits {
+            Some(l) => serde_json::json!(format!("{} joints", l.len())),
+            None => serde_json::Value::Null,
+        };
+        let active = self.active.as_ref().map(|p| {
+            serde_json::json!({"id": p.id, "request_id": p.request.request_id, "safe": p.safe, "replans": p.replans,
+                "duration_s": p.trajectory.duration()})
+        });
+        let v = serde_json::json!({
+            "node": node,
+            "ready": self.limits.is_some(),
+            "robot": robot,
+            "regions": self.regions.regions.len(),
+            "served": self.served,
+            "last_error": self.last_error,
+            "collision_model": self.world.is_some(),
+            "obstacles": self.world.as_ref().map_or(0, |w| w.objects.len()),
+            "obstacle_updates": self.updates.0,
+            "obstacle_updates_refused": self.updates.1,
+            "active_plan": active,
+            "event": self.event.0,
+            "events": self.event.1,
+        });
+        StringMsg { data: v.to_string() }
+    }
+
+    /// Records an event for `~/status`.
+    pub fn set_event(&mut self, e: String) {
+        info!(event = e.as_str(), "event");
+        self.event = (e, self.event.1 + 1);
+    }
+
+    /// Reads a robot description (joints, and the collision model for obstacles).
+    pub fn set_robot(&mut self, text: &str, source: &str, cfg: &NodeConfig) {
+        match joint_limits_from_urdf(text) {
+            Ok(l) if l.names == self.regions.joint_order => {
+                info!(joints = l.len(), source, "robot description loaded");
+                self.limits = Some(l);
+            }
+            Ok(l) => {
+                self.last_error = format!(
+                    "{source}: joints {:?} do not match the regions' joint order {:?}; description ignored",
+                    l.names, self.regions.joint_order
+                );
+                warn!("{}", self.last_error);
+                return;
+            }
+            Err(e) => {
+                self.last_error = format!("{source}: {e}; description ignored");
+                warn!("{}", self.last_error);
+                return;
+            }
+        }
+        let objects = self.world.take().map(|w| w.objects).unwrap_or_default();
+        match CollisionWorld::new(text, &self.attachments, cfg, objects) {
+            Ok(w) => {
+                info!(base_frame = w.base_frame(), "collision model ready");
+                self.world = Some(w);
+                self.mark_changed();
+            }
+            Err(e) => {
+                self.last_error =
+                    format!("{source}: no collision model ({e}); collision objects are refused");
+                warn!("{}", self.last_error);
+            }
+        }
+    }
+
+    fn mark_changed(&mut self) {
+        let now = Instant::now();
+        self.changed_at.get_or_insert(now);
+        self.last_update = Some(now);
+    }
+
+    /// Applies a collision object update (logged; refused updates change nothing).
+    pub fn apply_object(&mut self, msg: &CollisionObject) {
+        let Some(world) = &mut self.world else {
+            self.updates.1 += 1;
+            self.last_error = format!("collision object `{}`: refused, no collision model yet", msg.id);
+            warn!("{}", self.last_error);
+            return;
+        };
+        match world.apply(msg) {
+            Ok(change) => {
+                self.updates.0 += 1;
+                info!(id = msg.id.as_str(), ?change, "collision object");
+                self.mark_changed();
+            }
+            Err(e) => {
+                self.updates.1 += 1;
+                self.last_error = format!("{e}; refused");
+                warn!("{}", self.last_error);
+            }
+        }
+    }
+
+    /// Rebuilds the robot setup from the objects once `coalesce_s` has passed since the first
+    /// unhandled update; true when it did (a check of the active trajectory is then due).
+    pub fn settle(&mut self, coalesce_s: f64, now: Instant) -> bool {
+        let Some(t) = self.changed_at else { return false };
+        if now.saturating_duration_since(t).as_secs_f64() < coalesce_s {
+            return false;
+        }
+        self.changed_at = None;
+        let Some(world) = &self.world else { return false };
+        match world.setup() {
+            Ok(s) => self.setup = s,
+            Err(e) => {
+                // The shapes were checked one by one; a scene that still fails keeps the old one.
+                self.last_error = format!("obstacles: {e}; the previous obstacle set is kept");
+                warn!("{}", self.last_error);
+            }
+        }
+        true
+    }
+
+    /// The planning context.
+    pub fn context(&self, cfg: &NodeConfig) -> Option<PlanContext> {
+        Some(PlanContext {
+            limits: self.limits.clone()?,
+            regions: self.regions.clone(),
+            defaults: cfg.planner.clone(),
+            period_s: cfg.trajectory_period_s,
+            max_points: cfg.trajectory_max_points,
+        })
+    }
+
+    /// The problem of a request, or its answer when it cannot be planned.
+    pub fn prepare(
+        &self,
+        req: &PlanTrajectoryRequest,
+        cfg: &NodeConfig,
+    ) -> Result<Problem, Box<PlanTrajectoryResponse>> {
+        let fail = |code: i32, message: String| {
+            Box::new(PlanTrajectoryResponse {
+                request_id: req.request_id.clone(),
+                error_code: code,
+                message,
+                ..Default::default()
+            })
+        };
+        let Some(limits) = &self.limits else {
+            return Err(fail(error_codes::FAILURE, "no robot description yet".into()));
+        };
+        let latest = self.latest.as_ref();
+        let q0 = start_configuration(req, latest, limits).map_err(|r| fail(r.code, r.message))?;
+        let v0 = start_velocity(req, latest, limits).map_err(|r| fail(r.code, r.message))?;
+        let mut problem =
+            problem_for_request_from(req, &q0, v0.as_ref(), limits, &self.regions.regions, &cfg.planner)
+                .map_err(|r| fail(r.code, r.message))?;
+        problem.robot.clone_from(&self.setup);
+        Ok(problem)
+    }
+
+    /// Makes a solved plan the active one.
+    pub fn activate(
+        &mut self,
+        request: PlanTrajectoryRequest,
+        trajectory: crate::trajopt::Trajectory,
+        origin: Instant,
+        replans: u32,
+    ) -> u64 {
+        self.next_id += 1;
+        let names = self.limits.as_ref().map(|l| l.names.clone()).unwrap_or_default();
+        self.active =
+            Some(ActivePlan { id: self.next_id, request, names, trajectory, origin, safe: true, replans });
+        // Obstacles may have changed while it was planned: check it once.
+        if self.world.as_ref().is_some_and(|w| !w.objects.is_empty()) {
+            self.changed_at.get_or_insert(Instant::now());
+        }
+        self.next_id
+    }
+
+    /// Objects known (for tests and status).
+    pub fn objects(&self) -> Option<&WorldObjects> {
+        self.world.as_ref().map(|w| &w.objects)
+    }
+}

@@ -1,0 +1,161 @@
+//! The node's obstacle handling without DDS, on the bundled iiwa configuration: a plan
+//! becomes active, a fallen bin the regions don't know is reported as a
+//! `moveit_msgs/CollisionObject`, the watch finds the trajectory within `min_distance` and
+//! replans the rest of it from the state `latency_s` ahead (thesis 4.3.2). The replanned
+//! trajectory is verified independently: a robot scene built here from the URDF, the gripper
+//! and the bin, its clearance sampled every millisecond, and the joint limits.
+
+use gcs_planner::robot::{MeshResolver, RobotModel, RobotScene, SceneFile};
+use gcs_planner::ros::config::read_config;
+use gcs_planner::ros::jobs::{plan_problem, watch, Watch, WATCH_FRACTION};
+use gcs_planner::ros::msgs::{error_codes, Header, JointGoal, JointState, PlanTrajectoryRequest};
+use gcs_planner::ros::regions::read_region_file;
+use gcs_planner::ros::scene_msgs::{operation, primitive, CollisionObject, Point, Pose, SolidPrimitive};
+use gcs_planner::ros::state::State;
+use gcs_planner::ros::world::attachments_scene;
+use gcs_planner::trajopt::Trajectory;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+fn here(p: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+// The tour's milestones (rad), as in tests/interop/run_interop.py.
+const AS: [f64; 7] = [6.42e-05, 0.471953, -0.000149, -0.671673, 0.000185, 0.426170, 1.570692];
+const CS: [f64; 7] = [-0.000176, 0.683028, 0.000245, -1.647823, 2.09e-05, -0.759055, 1.570626];
+const LB: [f64; 7] = [1.332666, 0.786593, 0.362338, -1.491653, -0.319251, 0.921732, 1.791190];
+const BIN_XYZ: [f64; 3] = [0.338, 0.353, 0.343];
+const BIN_SIZE: [f64; 3] = [0.2, 0.2, 0.1];
+
+fn bin(op: u8, xyz: [f64; 3]) -> CollisionObject {
+    CollisionObject {
+        header: Header { frame_id: "base".into(), ..Header::default() },
+        pose: Pose { position: Point { x: xyz[0], y: xyz[1], z: xyz[2] }, ..Pose::default() },
+        id: "fallen_bin".into(),
+        primitives: vec![SolidPrimitive {
+            kind: primitive::BOX,
+            dimensions: BIN_SIZE.to_vec(),
+            ..Default::default()
+        }],
+        primitive_poses: vec![Pose::default()],
+        operation: op,
+        ..CollisionObject::default()
+    }
+}
+
+/// The robot with its gripper and the bin, built independently of the node.
+fn independent_scene(urdf: &str) -> RobotScene {
+    let scene = std::fs::read_to_string(here("config/iiwa_scene.json")).expect("scene");
+    let mut v: serde_json::Value = serde_json::from_str(&scene).expect("json");
+    v["obstacles"] =
+        serde_json::json!([{"name": "bin", "shape": {"box": {"size": BIN_SIZE}}, "pose": {"xyz": BIN_XYZ}}]);
+    v["allowed_collisions"] = serde_json::json!([]);
+    let scene = SceneFile::parse(&v.to_string(), "test scene").expect("scene parses");
+    RobotScene::new(RobotModel::from_urdf_str(urdf).expect("urdf"), &scene, &MeshResolver::default())
+        .expect("scene")
+}
+
+fn min_clearance(scene: &RobotScene, traj: &Trajectory, dt: f64) -> f64 {
+    let mut m = f64::INFINITY;
+    for t in traj.sample_times(dt).into_iter().chain([traj.end_time()]) {
+        let q = traj.position(t).expect("inside");
+        let posed = scene.pose_unchecked(q.as_slice());
+        let d = scene.closest_of(&posed, scene.pairs.iter().filter(|p| !p.self_pair)).expect("a pair");
+        m = m.min(d.distance);
+    }
+    m
+}
+
+#[test]
+fn a_fallen_bin_on_the_active_trajectory_is_replanned_around() {
+    let cfg = read_config(&here("config/iiwa.yaml")).expect("bundled config");
+    let urdf = std::fs::read_to_string(here("urdf/iiwa14.urdf")).expect("urdf");
+    let regions = read_region_file(&cfg.regions_file).expect("regions");
+    let mut state = State::new(regions, attachments_scene(cfg.scene_file.as_deref()).expect("scene file"));
+    state.set_robot(&urdf, "test", &cfg);
+    assert!(state.world.is_some(), "collision model: {}", state.last_error);
+    let names = state.limits.as_ref().expect("limits").names.clone();
+    let goal = |q: &[f64; 7]| JointGoal { positions: q.to_vec(), stop: true, ..JointGoal::default() };
+    let req = PlanTrajectoryRequest {
+        request_id: "tour".into(),
+        start: JointState { name: names.clone(), position: AS.to_vec(), ..JointState::default() },
+        goals: vec![goal(&CS), goal(&LB), goal(&AS)],
+        time_weight: -1.0,
+        path_length_weight: -1.0,
+        smoothness_weight: -1.0,
+        ..PlanTrajectoryRequest::default()
+    };
+    let ctx = state.context(&cfg).expect("context");
+    let problem = state.prepare(&req, &cfg).expect("a problem");
+    let first = plan_problem(&req, &problem, &ctx, Header::default());
+    assert_eq!(first.response.error_code, error_codes::SUCCESS, "{}", first.response.message);
+    let old = first.trajectory.expect("trajectory");
+    let check = independent_scene(&urdf);
+    let before = min_clearance(&check, &old, 1e-3);
+    assert!(
+        before < cfg.obstacles.min_distance_m,
+        "the bin must block the regions' plan (clearance {before})"
+    );
+    let origin = Instant::now();
+    state.activate(req, old.clone(), origin, 0);
+
+    // The bin arrives; after the coalescing window the watch replans.
+    state.apply_object(&bin(operation::ADD, BIN_XYZ));
+    assert_eq!(state.updates, (1, 0), "{}", state.last_error);
+    assert!(state.settle(0.0, Instant::now() + Duration::from_millis(1)));
+    let setup = state.setup.clone();
+    assert!(setup.is_some());
+    let plan = state.active.clone().expect("active");
+    let t0 = Instant::now();
+    let w = watch(&plan, setup.as_ref(), &ctx, &cfg.obstacles, None, t0);
+    let Watch::Replanned { clearance, planned, from_s, request } = w else { panic!("not replanned: {w:?}") };
+    eprintln!(
+        "old clearance {:.4} m at t = {:.3} s; replanned from t = {from_s:.3} s in {:.3} s (solve {:.3} s), {} goals left",
+        clearance.min_m,
+        clearance.at_s,
+        t0.elapsed().as_secs_f64(),
+        planned.response.planning_time,
+        request.goals.len()
+    );
+    let new = planned.trajectory.expect("a new trajectory");
+    // It starts in the old trajectory's state at from_s and ends at the tour's end, at rest.
+    let gap = (new.position(new.start_time()).unwrap() - old.position(from_s).unwrap()).amax();
+    let vgap = (new.velocity(new.start_time()).unwrap() - old.velocity(from_s).unwrap()).amax();
+    assert!(gap < 1e-6 && vgap < 1e-5, "start: position gap {gap:.2e}, velocity gap {vgap:.2e}");
+    let end = new.position(new.end_time()).unwrap();
+    assert!((0..7).all(|i| (end[i] - AS[i]).abs() < 1e-6), "ends at AS");
+    assert!(new.velocity(new.end_time()).unwrap().amax() < 1e-6);
+    let after = min_clearance(&check, &new, 1e-3);
+    eprintln!("clearance of the replanned trajectory at 1 ms samples: {after:.4} m (was {before:.4})");
+    // min_distance at the planner's samples and, within the watch's 5 % tolerance, between.
+    assert!(after >= cfg.obstacles.min_distance_m * WATCH_FRACTION, "clearance {after}");
+    let limits = state.limits.as_ref().unwrap();
+    for t in new.sample_times(1e-3) {
+        let (v, a) = (new.velocity(t).unwrap(), new.acceleration(t).unwrap());
+        for i in 0..7 {
+            assert!(v[i].abs() <= limits.velocity[i] * (1.0 + 1e-6), "velocity of joint {i} at {t}");
+            assert!(a[i].abs() <= limits.acceleration[i] * (1.0 + 1e-6), "acceleration of joint {i} at {t}");
+        }
+    }
+
+    // The new plan is active and clear of the bin; moved far away and removed, the bin
+    // leaves it clear.
+    state.activate(*request, new.clone(), origin + Duration::from_secs_f64(from_s), 1);
+    let plan = state.active.clone().unwrap();
+    assert!(matches!(
+        watch(&plan, state.setup.as_ref(), &ctx, &cfg.obstacles, None, Instant::now()),
+        Watch::Clear(_)
+    ));
+    state.apply_object(&bin(operation::MOVE, [2.0, 2.0, 0.5]));
+    assert!(state.settle(0.0, Instant::now() + Duration::from_millis(1)));
+    let plan = state.active.clone().unwrap();
+    assert!(matches!(
+        watch(&plan, state.setup.as_ref(), &ctx, &cfg.obstacles, None, Instant::now()),
+        Watch::Clear(_)
+    ));
+    state.apply_object(&bin(operation::REMOVE, BIN_XYZ));
+    assert!(state.settle(0.0, Instant::now() + Duration::from_millis(1)));
+    assert!(state.setup.is_none());
+    assert!(matches!(watch(&plan, None, &ctx, &cfg.obstacles, None, Instant::now()), Watch::Clear(None)));
+}
