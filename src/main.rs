@@ -105,6 +105,7 @@ fn main() -> ExitCode {
         Command::Retime(args) => cli::retime::run(&args),
         Command::Robot(cli::robot::RobotCommand::Check(a)) => cli::robot::check(&a),
         Command::Robot(cli::robot::RobotCommand::Bench(a)) => cli::robot::bench(&a),
+        Command::Robot(cli::robot::RobotCommand::Clearance(a)) => cli::robot::clearance(&a),
     };
     ExitCode::from(code)
 }

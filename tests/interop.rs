@@ -58,3 +58,12 @@ fn the_interop_client_matches_the_interfaces_and_framing() {
     eprintln!("{text}");
     assert!(ok && text.contains(" passed, 0 failed"), "client self-test failed:\n{text}");
 }
+
+#[test]
+fn the_node_replans_around_collision_objects_from_an_independent_dds_client() {
+    let Some(python) = setup() else { return };
+    let node = env!("CARGO_BIN_EXE_gcs-planner");
+    let (ok, text) = confined(&python, &["tests/interop/run_obstacles.py", "--node", node, "--replans", "2"]);
+    eprintln!("{text}");
+    assert!(ok && text.contains(" passed, 0 failed"), "obstacle interop test failed (ok = {ok}):\n{text}");
+}

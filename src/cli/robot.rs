@@ -13,6 +13,19 @@ pub enum RobotCommand {
     Check(CheckArgs),
     /// Time collision checks and distance queries over configurations; print JSON.
     Bench(BenchArgs),
+    /// The smallest robot-to-scene signed distance over configurations (e.g. the samples of
+    /// a trajectory), exact; print JSON.
+    Clearance(ClearanceArgs),
+}
+
+/// Arguments of `robot clearance`.
+#[derive(Debug, clap::Args)]
+pub struct ClearanceArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// JSON file `{"q": [[…], …]}` of configurations.
+    #[arg(long)]
+    pub configs: PathBuf,
 }
 
 /// The robot and its scene.
@@ -240,4 +253,38 @@ pub fn bench(args: &BenchArgs) -> u8 {
     });
     println!("{out}");
     0
+}
+
+/// Runs `robot clearance`: over every configuration, the closest robot-scene pair.
+pub fn clearance(args: &ClearanceArgs) -> u8 {
+    let run = || -> Result<Value, String> {
+        let s = load(&args.model).map_err(|e| e.to_string())?;
+        let configs = read_configs(&args.configs)?;
+        let mut worst: Option<(usize, gcs_planner::robot::PairDistance)> = None;
+        for (i, q) in configs.iter().enumerate() {
+            let (scene, _) = s.closest(q).map_err(|e| format!("configuration {i}: {e}"))?;
+            if let Some(d) = scene {
+                if worst.as_ref().is_none_or(|(_, w)| d.distance < w.distance) {
+                    worst = Some((i, d));
+                }
+            }
+        }
+        Ok(match worst {
+            Some((i, d)) => {
+                let (a, b) = s.pair_names(&d);
+                json!({"configs": configs.len(), "min_scene_distance_m": d.distance, "at": i, "pair": [a, b]})
+            }
+            None => json!({"configs": configs.len(), "min_scene_distance_m": null}),
+        })
+    };
+    match run() {
+        Ok(v) => {
+            println!("{v}");
+            0
+        }
+        Err(e) => {
+            eprintln!("robot clearance: {e}");
+            2
+        }
+    }
 }

@@ -251,6 +251,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                 if !state.watching && state.settle(cfg.obstacles.coalesce_s, Instant::now()) {
                     if let (Some(plan), Some(ctx)) = (state.active.clone(), state.context(cfg)) {
                         state.watching = true;
+                        state.checks += 1;
                         let (setup, settings, latest) = (state.setup.clone(), cfg.obstacles.clone(), state.latest.clone());
                         let update = state.last_update;
                         let job = tokio::task::spawn_blocking(move || {

@@ -39,6 +39,8 @@ pub struct State {
     pub active: Option<ActivePlan>,
     /// A watch (check or replan) job is running.
     pub watching: bool,
+    /// Watches started (after coalescing: at most one per `coalesce_s` of updates).
+    pub checks: u64,
     /// Plan ids handed out.
     pub next_id: u64,
     /// The last error, for `~/status`.
@@ -65,6 +67,7 @@ impl State {
             last_update: None,
             active: None,
             watching: false,
+            checks: 0,
             next_id: 0,
             last_error: String::new(),
             served: 0,
@@ -94,6 +97,7 @@ impl State {
             "obstacles": self.world.as_ref().map_or(0, |w| w.objects.len()),
             "obstacle_updates": self.updates.0,
             "obstacle_updates_refused": self.updates.1,
+            "checks": self.checks,
             "active_plan": active,
             "event": self.event.0,
             "events": self.event.1,

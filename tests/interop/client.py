@@ -209,6 +209,12 @@ class Client:
         w = self._writer(topic_name(topic), T.String, ros_qos(**QOS_ROBOT_DESCRIPTION))
         w.write(T.String(data=text))
 
+    def publish_collision_object(self, obj: "T.CollisionObject", topic: str = "/collision_object") -> None:
+        """Publishes a moveit_msgs/CollisionObject as MoveIt's planning scene interface does
+        (reliable, volatile)."""
+        w = self._writer(topic_name(topic), T.CollisionObject, ros_qos(depth=100))
+        w.write(obj)
+
     def publish_joint_states(self, names: Sequence[str], positions: Sequence[float],
                              velocities: Sequence[float] = (), efforts: Sequence[float] = (),
                              topic: str = "/joint_states", frame_id: str = "") -> None:

@@ -7,7 +7,9 @@ extensibility, which is what these default to; writers and readers in client.py 
 representation to XCDR1 to match.
 
 Sources of the field lists: tests/data/ros_interfaces/ (builtin_interfaces, std_msgs,
-sensor_msgs, trajectory_msgs) and msg/ (gcs_planner_msgs).
+sensor_msgs, trajectory_msgs, geometry_msgs, shape_msgs, object_recognition_msgs, moveit_msgs)
+and msg/ (gcs_planner_msgs). ROS `T[N]` is an IDL array (no length on the wire), `T[<=N]` a
+bounded sequence, `byte` an octet.
 
 Services: rmw_cyclonedds frames each request and each response with a 16-byte header, written
 before the message's own fields (rmw_cyclonedds_cpp/src/serdata.hpp `cdds_request_header_t
@@ -22,7 +24,7 @@ from dataclasses import dataclass, field
 from typing import List
 
 from cyclonedds.idl import IdlStruct
-from cyclonedds.idl.types import float64, int32, int64, sequence, uint32, uint64
+from cyclonedds.idl.types import array, byte, float32, float64, int32, int64, sequence, uint8, uint32, uint64
 
 # ---------------------------------------------------------------------------------------------
 # builtin_interfaces
@@ -103,6 +105,95 @@ class JointTrajectory(IdlStruct, typename="trajectory_msgs::msg::dds_::JointTraj
     header: Header = field(default_factory=Header)
     joint_names: sequence[str] = field(default_factory=list)
     points: sequence[JointTrajectoryPoint] = field(default_factory=list)
+
+
+# ---------------------------------------------------------------------------------------------
+# geometry_msgs, shape_msgs, object_recognition_msgs, moveit_msgs
+
+
+@dataclass
+class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
+    x: float64 = 0.0
+    y: float64 = 0.0
+    z: float64 = 0.0
+
+
+@dataclass
+class Point32(IdlStruct, typename="geometry_msgs::msg::dds_::Point32_"):
+    x: float32 = 0.0
+    y: float32 = 0.0
+    z: float32 = 0.0
+
+
+@dataclass
+class Quaternion(IdlStruct, typename="geometry_msgs::msg::dds_::Quaternion_"):
+    x: float64 = 0.0
+    y: float64 = 0.0
+    z: float64 = 0.0
+    w: float64 = 1.0
+
+
+@dataclass
+class Pose(IdlStruct, typename="geometry_msgs::msg::dds_::Pose_"):
+    position: Point = field(default_factory=Point)
+    orientation: Quaternion = field(default_factory=Quaternion)
+
+
+@dataclass
+class Polygon(IdlStruct, typename="geometry_msgs::msg::dds_::Polygon_"):
+    points: sequence[Point32] = field(default_factory=list)
+
+
+BOX, SPHERE, CYLINDER, CONE, PRISM = 1, 2, 3, 4, 5
+
+
+@dataclass
+class SolidPrimitive(IdlStruct, typename="shape_msgs::msg::dds_::SolidPrimitive_"):
+    type: uint8 = 0
+    dimensions: sequence[float64, 3] = field(default_factory=list)
+    polygon: Polygon = field(default_factory=Polygon)
+
+
+@dataclass
+class MeshTriangle(IdlStruct, typename="shape_msgs::msg::dds_::MeshTriangle_"):
+    vertex_indices: array[uint32, 3] = field(default_factory=lambda: [0, 0, 0])
+
+
+@dataclass
+class Mesh(IdlStruct, typename="shape_msgs::msg::dds_::Mesh_"):
+    triangles: sequence[MeshTriangle] = field(default_factory=list)
+    vertices: sequence[Point] = field(default_factory=list)
+
+
+@dataclass
+class Plane(IdlStruct, typename="shape_msgs::msg::dds_::Plane_"):
+    coef: array[float64, 4] = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0])
+
+
+@dataclass
+class ObjectType(IdlStruct, typename="object_recognition_msgs::msg::dds_::ObjectType_"):
+    key: str = ""
+    db: str = ""
+
+
+ADD, REMOVE, APPEND, MOVE = 0, 1, 2, 3
+
+
+@dataclass
+class CollisionObject(IdlStruct, typename="moveit_msgs::msg::dds_::CollisionObject_"):
+    header: Header = field(default_factory=Header)
+    pose: Pose = field(default_factory=Pose)
+    id: str = ""
+    type: ObjectType = field(default_factory=ObjectType)
+    primitives: sequence[SolidPrimitive] = field(default_factory=list)
+    primitive_poses: sequence[Pose] = field(default_factory=list)
+    meshes: sequence[Mesh] = field(default_factory=list)
+    mesh_poses: sequence[Pose] = field(default_factory=list)
+    planes: sequence[Plane] = field(default_factory=list)
+    plane_poses: sequence[Pose] = field(default_factory=list)
+    subframe_names: sequence[str] = field(default_factory=list)
+    subframe_poses: sequence[Pose] = field(default_factory=list)
+    operation: byte = 0
 
 
 # ---------------------------------------------------------------------------------------------
