@@ -192,6 +192,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
             Some(req) = requests.next() => match req {
                 Ok((id, req)) => {
                     let received = Instant::now();
+                    state.refresh_setup();
                     match (state.prepare(&req, cfg), state.context(cfg)) {
                         (Ok(problem), Some(ctx)) => {
                             let job = tokio::task::spawn_blocking(move || {

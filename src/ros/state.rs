@@ -35,6 +35,8 @@ pub struct State {
     pub changed_at: Option<Instant>,
     /// The latest obstacle update.
     pub last_update: Option<Instant>,
+    /// Versions of the objects (bumped by every applied update) and of `setup`.
+    versions: (u64, u64),
     /// The trajectory being watched.
     pub active: Option<ActivePlan>,
     /// A watch (check or replan) job is running.
@@ -65,6 +67,7 @@ impl State {
             setup: None,
             changed_at: None,
             last_update: None,
+            versions: (0, 0),
             active: None,
             watching: false,
             checks: 0,
@@ -148,6 +151,7 @@ impl State {
     }
 
     fn mark_changed(&mut self) {
+        self.versions.0 += 1;
         let now = Instant::now();
         self.changed_at.get_or_insert(now);
         self.last_update = Some(now);
@@ -183,16 +187,28 @@ impl State {
             return false;
         }
         self.changed_at = None;
-        let Some(world) = &self.world else { return false };
+        self.refresh_setup();
+        true
+    }
+
+    /// Rebuilds the robot setup if objects changed since it was built (plan requests use the
+    /// objects as they are, not as of the last coalesced check).
+    pub fn refresh_setup(&mut self) {
+        if self.versions.1 == self.versions.0 {
+            return;
+        }
+        let Some(world) = &self.world else { return };
         match world.setup() {
-            Ok(s) => self.setup = s,
+            Ok(s) => {
+                self.setup = s;
+                self.versions.1 = self.versions.0;
+            }
             Err(e) => {
                 // The shapes were checked one by one; a scene that still fails keeps the old one.
                 self.last_error = format!("obstacles: {e}; the previous obstacle set is kept");
                 warn!("{}", self.last_error);
             }
         }
-        true
     }
 
     /// The planning context.

@@ -94,6 +94,26 @@ def check_trajectory(traj, start, goal, what):
           "max %.1e rad per step" % err)
 
 
+def start_node(binary, cfg, log_path):
+    """Starts `binary node --config cfg`, logging to log_path."""
+    log = open(log_path, "w")
+    node = subprocess.Popen([binary, "node", "--config", cfg], stdout=log, stderr=subprocess.STDOUT,
+                            env=dict(os.environ, RUST_LOG="gcs_planner=info"))
+    node.log_file = log
+    return node
+
+
+def stop_node(node, log_path):
+    """Stops the node; returns its log."""
+    node.terminate()
+    try:
+        node.wait(5)
+    except subprocess.TimeoutExpired:
+        node.kill()
+    node.log_file.close()
+    return open(log_path).read()
+
+
 def goal(q, stop=True):
     return T.JointGoal(positions=list(q), stop=stop)
 
@@ -113,19 +133,12 @@ def main():
     client = Client()
     with open(os.path.join(REPO, "urdf", "iiwa14.urdf")) as f:
         client.publish_urdf(f.read())
-    log = open(os.path.join(tmp, "node.log"), "w")
-    node = subprocess.Popen([args.node, "node", "--config", cfg], stdout=log, stderr=subprocess.STDOUT,
-                            env=dict(os.environ, RUST_LOG="gcs_planner=info"))
+    log_path = os.path.join(tmp, "node.log")
+    node = start_node(args.node, cfg, log_path)
     try:
         run(client, node)
     finally:
-        node.terminate()
-        try:
-            node.wait(5)
-        except subprocess.TimeoutExpired:
-            node.kill()
-        log.close()
-        text = open(os.path.join(tmp, "node.log")).read()
+        text = stop_node(node, log_path)
         check("the node logged the wrong-CDR requests as unreadable", text.count("unreadable request") >= 3,
               "%d logged" % text.count("unreadable request"))
         failed = [n for n, ok in results if not ok]

@@ -160,9 +160,9 @@ def replan_cycle(client, clear, obj, label, first=False):
     check(label + ": ~/status reports the replan", ev is not None, ev.get("event", "") if ev else "no event")
     if first:
         check_moving(traj, R.AS, label + " (replanned)")
-        d = clear.of(traj)
-        check(label + ": the replanned trajectory clears the bin by min_distance at 1 ms samples (5 % tolerance)",
-              d >= 0.95 * MIN_DISTANCE, "%.4f m" % d)
+    d = clear.of(traj)
+    check(label + ": the replanned trajectory clears the bin by min_distance at 1 ms samples (5 % tolerance)",
+          d >= 0.95 * MIN_DISTANCE, "%.4f m" % d)
     return latency
 
 
@@ -182,19 +182,11 @@ def main():
     client = Client()
     client.publish_urdf(open(os.path.join(REPO, "urdf", "iiwa14.urdf")).read())
     log_path = os.path.join(tmp, "node.log")
-    log = open(log_path, "w")
-    node = subprocess.Popen([args.node, "node", "--config", cfg], stdout=log, stderr=subprocess.STDOUT,
-                            env=dict(os.environ, RUST_LOG="gcs_planner=info"))
+    node = R.start_node(args.node, cfg, log_path)
     try:
         run(client, node, args, Clearance(args.node, tmp))
     finally:
-        node.terminate()
-        try:
-            node.wait(5)
-        except subprocess.TimeoutExpired:
-            node.kill()
-        log.close()
-        text = open(log_path).read()
+        text = R.stop_node(node, log_path)
         for why in ["pose: NaN is not a finite number", "dimensions[1]: -0.2 must be finite",
                     "primitives[0].type: 9 is not", "meshes[0]: 0 vertices", "unknown frame `camera`"]:
             check("the node logged the refusal: " + why, why in text)
