@@ -6,8 +6,8 @@
 //! and the bin, its clearance sampled every millisecond, and the joint limits.
 
 use gcs_planner::robot::{MeshResolver, RobotModel, RobotScene, SceneFile};
-use gcs_planner::ros::config::read_config;
-use gcs_planner::ros::jobs::{plan_problem, watch, Watch, WATCH_FRACTION};
+use gcs_planner::ros::config::{read_config, NodeConfig};
+use gcs_planner::ros::jobs::{plan_problem, watch, PlanContext, Watch, WATCH_FRACTION};
 use gcs_planner::ros::msgs::{error_codes, Header, JointGoal, JointState, PlanTrajectoryRequest};
 use gcs_planner::ros::regions::read_region_file;
 use gcs_planner::ros::scene_msgs::{operation, primitive, CollisionObject, Point, Pose, SolidPrimitive};
@@ -67,8 +67,9 @@ fn min_clearance(scene: &RobotScene, traj: &Trajectory, dt: f64) -> f64 {
     m
 }
 
-#[test]
-fn a_fallen_bin_on_the_active_trajectory_is_replanned_around() {
+/// The bundled node state with the robot, and the tour AS -> CS -> LB -> AS planned without
+/// obstacles.
+fn planned_tour() -> (NodeConfig, State, PlanContext, Trajectory, PlanTrajectoryRequest, String) {
     let cfg = read_config(&here("config/iiwa.yaml")).expect("bundled config");
     let urdf = std::fs::read_to_string(here("urdf/iiwa14.urdf")).expect("urdf");
     let regions = read_region_file(&cfg.regions_file).expect("regions");
@@ -91,6 +92,12 @@ fn a_fallen_bin_on_the_active_trajectory_is_replanned_around() {
     let first = plan_problem(&req, &problem, &ctx, Header::default());
     assert_eq!(first.response.error_code, error_codes::SUCCESS, "{}", first.response.message);
     let old = first.trajectory.expect("trajectory");
+    (cfg, state, ctx, old, req, urdf)
+}
+
+#[test]
+fn a_fallen_bin_on_the_active_trajectory_is_replanned_around() {
+    let (cfg, mut state, ctx, old, req, urdf) = planned_tour();
     let check = independent_scene(&urdf);
     let before = min_clearance(&check, &old, 1e-3);
     assert!(
@@ -158,4 +165,37 @@ fn a_fallen_bin_on_the_active_trajectory_is_replanned_around() {
     assert!(state.settle(0.0, Instant::now() + Duration::from_millis(1)));
     assert!(state.setup.is_none());
     assert!(matches!(watch(&plan, None, &ctx, &cfg.obstacles, None, Instant::now()), Watch::Clear(None)));
+}
+
+#[test]
+fn a_replan_that_cannot_succeed_leaves_the_plan_blocked_and_says_why() {
+    let (cfg, mut state, ctx, old, req, _) = planned_tour();
+    state.activate(req, old, Instant::now(), 0);
+    // A block around the shoulder: every configuration of the arm is within min_distance.
+    let mut pillar = bin(operation::ADD, [0.0, 0.0, 0.4]);
+    pillar.id = "pillar".into();
+    pillar.primitives[0].dimensions = vec![0.4, 0.4, 0.3];
+    state.apply_object(&pillar);
+    assert!(state.settle(0.0, Instant::now() + Duration::from_millis(1)));
+    let plan = state.active.clone().expect("active");
+    match watch(&plan, state.setup.as_ref(), &ctx, &cfg.obstacles, None, Instant::now()) {
+        Watch::Blocked(c, why) => {
+            assert!(c.min_m < cfg.obstacles.min_distance_m, "{c:?}");
+            assert!(why.contains("no replan") && why.contains("pillar"), "{why}");
+            eprintln!("blocked: {why}");
+        }
+        other => panic!("expected a failed replan, got {other:?}"),
+    }
+    // A new request from there is refused at once, naming the pair.
+    let refused = state.prepare(&plan.request, &cfg).expect_err("start within min_distance");
+    assert_eq!(refused.error_code, error_codes::START_STATE_INVALID, "{}", refused.message);
+    assert!(refused.message.contains("pillar"), "{}", refused.message);
+    // With replanning off the watch reports the block without trying.
+    let (request, trajectory) = (plan.request.clone(), plan.trajectory.clone());
+    state.activate(request, trajectory, Instant::now(), 0);
+    let plan = state.active.clone().expect("active");
+    let mut off = cfg.obstacles.clone();
+    off.replan = false;
+    let w = watch(&plan, state.setup.as_ref(), &ctx, &off, None, Instant::now());
+    assert!(matches!(&w, Watch::Blocked(_, why) if why.contains("off")), "{w:?}");
 }

@@ -8,7 +8,8 @@ use super::msgs::{error_codes, Header, JointState, PlanTrajectoryRequest, PlanTr
 use super::regions::RegionSet;
 use super::replan::{clearance_along, replan_request, ActivePlan, Clearance};
 use super::request::{
-    problem_for_request_from, response_for_result, start_configuration, start_velocity, PlannerDefaults,
+    check_clearance, problem_for_request_from, response_for_result, start_configuration, start_velocity,
+    PlannerDefaults,
 };
 use crate::robot::RobotSetup;
 use crate::trajopt::{plan, PlannerSettings, Problem, Trajectory};
@@ -134,6 +135,9 @@ pub fn watch(
             Err(r) => return fail(r.message),
         };
     problem.robot = Some(setup.clone());
+    if let Err(r) = check_clearance(&problem) {
+        return fail(format!("no replan: {}", r.message));
+    }
     let planned = plan_problem(&req, &problem, ctx, Header::default());
     if planned.trajectory.is_none() {
         return fail(format!("replan failed: {}", planned.response.message));

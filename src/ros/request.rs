@@ -186,6 +186,32 @@ pub fn start_velocity(
     Ok((v.amax() > 0.0).then_some(v))
 }
 
+/// With minimum-distance constraints, the start and every point goal of `problem` must keep
+/// `min_distance` from the obstacles of its robot (they could not be planned otherwise): the
+/// first that does not, as a rejection naming the pair.
+pub fn check_clearance(problem: &Problem) -> Result<(), Rejection> {
+    let Some(robot) = &problem.robot else { return Ok(()) };
+    let Some(d_min) = robot.min_distance else { return Ok(()) };
+    let points = problem.subgraphs.iter().enumerate().filter_map(|(i, g)| match g.regions.as_slice() {
+        [ConvexSet::Point(p)] if g.order == 0 => Some((i, p)),
+        _ => None,
+    });
+    for (i, q) in points {
+        let Some(d) = robot.clearance(q.as_slice()).filter(|d| d.distance < d_min) else { continue };
+        let (a, b) = robot.scene.pair_names(&d);
+        let (code, what) = if i == problem.source {
+            (codes::START_STATE_INVALID, "start".to_string())
+        } else {
+            (codes::GOAL_STATE_INVALID, format!("goal `{}`", problem.subgraphs[i].name))
+        };
+        return Err(reject(
+            code,
+            format!("{what}: {a} is {:.4} m from {b}, closer than min_distance {d_min} m", d.distance),
+        ));
+    }
+    Ok(())
+}
+
 /// A goal as a convex set in robot order.
 fn goal_set(g: &JointGoal, k: usize, order: &[usize]) -> Result<ConvexSet, Rejection> {
     let code = codes::INVALID_GOAL_CONSTRAINTS;

@@ -8,7 +8,7 @@ use super::msgs::{error_codes, JointState, PlanTrajectoryRequest, PlanTrajectory
 use super::objects::WorldObjects;
 use super::regions::RegionSet;
 use super::replan::ActivePlan;
-use super::request::{problem_for_request_from, start_configuration, start_velocity};
+use super::request::{check_clearance, problem_for_request_from, start_configuration, start_velocity};
 use super::scene_msgs::CollisionObject;
 use super::world::CollisionWorld;
 use crate::robot::{RobotSetup, SceneFile};
@@ -246,6 +246,7 @@ impl State {
             problem_for_request_from(req, &q0, v0.as_ref(), limits, &self.regions.regions, &cfg.planner)
                 .map_err(|r| fail(r.code, r.message))?;
         problem.robot.clone_from(&self.setup);
+        check_clearance(&problem).map_err(|r| fail(r.code, r.message))?;
         Ok(problem)
     }
 
