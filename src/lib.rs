@@ -12,6 +12,7 @@ pub mod geometry;
 pub mod io;
 pub mod nonlinear;
 pub mod plot;
+pub mod regions;
 pub mod retime;
 pub mod robot;
 pub mod ros;
