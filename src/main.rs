@@ -1,4 +1,4 @@
-//! The `gcs-planner` command line: `plan`, `check`, `bench`.
+//! The `gcs-planner` command line: `plan`, `check`, `bench`, `node`, `retime`, `robot`, `regions`.
 
 mod cli;
 
@@ -67,6 +67,9 @@ enum Command {
     /// The robot model: `check` a configuration, `bench` the queries.
     #[command(subcommand)]
     Robot(cli::robot::RobotCommand),
+    /// The region graph: `build` (or load from the cache), `check` by sampling, `show` a slice.
+    #[command(subcommand)]
+    Regions(cli::regions::RegionsCommand),
 }
 
 fn main() -> ExitCode {
@@ -105,6 +108,9 @@ fn main() -> ExitCode {
         Command::Retime(args) => cli::retime::run(&args),
         Command::Robot(cli::robot::RobotCommand::Check(a)) => cli::robot::check(&a),
         Command::Robot(cli::robot::RobotCommand::Bench(a)) => cli::robot::bench(&a),
+        Command::Regions(cli::regions::RegionsCommand::Build(a)) => cli::regions::build(&a),
+        Command::Regions(cli::regions::RegionsCommand::Check(a)) => cli::regions::check(&a),
+        Command::Regions(cli::regions::RegionsCommand::Show(a)) => cli::regions::show(&a),
     };
     ExitCode::from(code)
 }

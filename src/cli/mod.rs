@@ -4,6 +4,8 @@ pub mod bench;
 pub mod check;
 pub mod node;
 pub mod plan;
+pub mod regions;
+mod regions_svg;
 pub mod retime;
 pub mod robot;
 

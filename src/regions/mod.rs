@@ -23,6 +23,7 @@ pub mod iris;
 pub mod sampling;
 pub mod seeding;
 mod stats;
+pub mod verify;
 
 pub use cache::{load_or_build, CacheOutcome, RebuildReason};
 pub use config::BuildConfig;

@@ -67,9 +67,15 @@ pub struct BuildProgress {
     pub last: String,
 }
 
-/// `count` uniform collision-free samples of the checker's limits (seeded); errors when
-/// `max_draws` draws yield none.
-pub fn free_samples(checker: &dyn CollisionChecker, count: usize, seed: u64, max_draws: usize) -> Result<Vec<DVector<f64>>, RegionError> {
+/// `count` uniform collision-free samples of the checker's limits (seeded), and the
+/// fraction of all uniform draws that were collision-free; errors when `max_draws` draws
+/// yield none.
+pub fn free_samples(
+    checker: &dyn CollisionChecker,
+    count: usize,
+    seed: u64,
+    max_draws: usize,
+) -> Result<(Vec<DVector<f64>>, f64), RegionError> {
     let (lb, ub) = checker.limits();
     let mut out = Vec::with_capacity(count);
     let (mut drawn, mut batch) = (0usize, 0u64);
@@ -83,8 +89,9 @@ pub fn free_samples(checker: &dyn CollisionChecker, count: usize, seed: u64, max
     if out.is_empty() {
         return Err(RegionError::NoFreeSpace { tried: drawn });
     }
+    let free_fraction = out.len() as f64 / drawn as f64;
     out.truncate(count);
-    Ok(out)
+    Ok((out, free_fraction))
 }
 
 /// Fraction of `samples` in at least one region.
@@ -112,7 +119,7 @@ pub fn build_regions(
         })
         .collect();
     let mut regions = grown.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let test = free_samples(checker, cov.samples, mix_seed(cov.seed, 1), 200 * cov.samples)?;
+    let (test, _) = free_samples(checker, cov.samples, mix_seed(cov.seed, 1), 200 * cov.samples)?;
     let mut covered: Vec<bool> = test.iter().map(|q| regions.iter().any(|r| r.polytope.contains(q, 0.0))).collect();
     let frac = |c: &[bool]| c.iter().filter(|v| **v).count() as f64 / c.len() as f64;
     let report = |regions: &[Region], c: f64| {
