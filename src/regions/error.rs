@@ -11,7 +11,7 @@ pub enum RegionError {
     /// A setting or configuration value is out of range.
     #[error("{field}: {why}")]
     Invalid {
-        /// The field (e.g. `settings.epsilon`, `seeds.AS`).
+        /// The field (e.g. `iris.epsilon`, `seeds.AS`).
         field: String,
         /// What is wrong, with the value.
         why: String,

@@ -82,9 +82,9 @@ impl Default for IrisZoSettings {
 }
 
 impl IrisZoSettings {
-    /// Checks ranges; errors name `settings.<field>`.
+    /// Checks ranges; errors name `iris.<field>`.
     pub fn validate(&self) -> Result<(), RegionError> {
-        let bad = |f: &str, why: String| Err(RegionError::invalid(format!("settings.{f}"), why));
+        let bad = |f: &str, why: String| Err(RegionError::invalid(format!("iris.{f}"), why));
         let open01 = |v: f64| v > 0.0 && v < 1.0;
         if !open01(self.epsilon) {
             return bad("epsilon", format!("{} is not in (0, 1)", self.epsilon));
@@ -193,9 +193,12 @@ pub fn grow_region(
         out.iterations = iteration + 1;
         let anchor = if checker.is_free(ellipsoid.center.as_slice()) { ellipsoid.center.clone() } else { seed.clone() };
         out.checks += 1;
+        let t0 = std::time::Instant::now();
         let (p, certified) = separate(checker, &domain, &ellipsoid, &anchor, seed, settings, stream, &mut out)?;
+        let t_separate = t0.elapsed().as_secs_f64();
         out.polytope = p;
         out.certified = certified;
+        let t1 = std::time::Instant::now();
         let next = match max_volume_inscribed(&out.polytope) {
             Ok(e) => e,
             Err(e) => {
@@ -204,7 +207,8 @@ pub fn grow_region(
             }
         };
         let growth = (next.log_det() - ellipsoid.log_det()).exp() - 1.0;
-        tracing::debug!(region = name, iteration, faces = out.polytope.num_faces(), growth, "IRIS-ZO iteration");
+        let t_mvie = t1.elapsed().as_secs_f64();
+        tracing::debug!(region = name, iteration, faces = out.polytope.num_faces(), growth, rounds = out.rounds, t_separate, t_mvie, "IRIS-ZO iteration");
         ellipsoid = next;
         out.ellipsoid = ellipsoid.clone();
         if growth < settings.termination_threshold {
@@ -214,7 +218,9 @@ pub fn grow_region(
     if !out.certified {
         tracing::warn!(region = name, "not certified after {} rounds: {} of {} particles collide", out.rounds, out.last_test.0, out.last_test.1);
     }
+    let t2 = std::time::Instant::now();
     out.polytope = out.polytope.remove_redundant(1e-9).unwrap_or(out.polytope);
+    tracing::debug!(region = name, faces = out.polytope.num_faces(), t_redundant = t2.elapsed().as_secs_f64(), "IRIS-ZO done");
     Ok(out)
 }
 
