@@ -5,7 +5,9 @@
 use gcs_planner::regions::cache::{read_cache, RebuildReason};
 use gcs_planner::regions::config::LoadedRobot;
 use gcs_planner::regions::verify::{check_region, free_space_coverage};
-use gcs_planner::regions::{load_or_build, BuildConfig, CacheOutcome, CollisionChecker, RegionError, RegionGraph};
+use gcs_planner::regions::{
+    load_or_build, BuildConfig, CacheOutcome, CollisionChecker, RegionError, RegionGraph,
+};
 use nalgebra::DVector;
 use std::path::{Path, PathBuf};
 
@@ -77,7 +79,8 @@ fn graph_edges_locate_and_grow_at() {
     // Every edge overlaps by the minimum; adjacency lists agree with the edges.
     for &(i, j) in &g.edges {
         assert!(i < j);
-        let r = g.regions[i].polytope.intersection(&g.regions[j].polytope).unwrap().chebyshev_center().unwrap();
+        let r =
+            g.regions[i].polytope.intersection(&g.regions[j].polytope).unwrap().chebyshev_center().unwrap();
         assert!(r.is_some_and(|(_, r)| r >= g.min_overlap), "edge {i}-{j}");
         assert!(g.neighbors(i).contains(&j) && g.neighbors(j).contains(&i));
     }
@@ -140,7 +143,11 @@ fn cache_loads_then_rebuilds_on_changes_and_damage() {
     assert!(matches!(o, CacheOutcome::Loaded { .. }), "{o:?}");
     assert_eq!(g0, g1);
     // Changed URDF (a collision sphere): key changed, rebuilt.
-    edit(&dir.join("planar2.urdf"), r#"<origin xyz="0.4 0 0"/><geometry><sphere radius="0.05"/>"#, r#"<origin xyz="0.4 0 0"/><geometry><sphere radius="0.06"/>"#);
+    edit(
+        &dir.join("planar2.urdf"),
+        r#"<origin xyz="0.4 0 0"/><geometry><sphere radius="0.05"/>"#,
+        r#"<origin xyz="0.4 0 0"/><geometry><sphere radius="0.06"/>"#,
+    );
     let (_, o) = build(&dir);
     assert!(matches!(o, CacheOutcome::Built { reason: RebuildReason::KeyChanged { .. }, .. }), "{o:?}");
     assert!(matches!(build(&dir).1, CacheOutcome::Loaded { .. }));
@@ -163,13 +170,18 @@ fn cache_loads_then_rebuilds_on_changes_and_damage() {
     std::fs::write(&cache, text.replace(&key, "fnv1a64:0000000000000000")).unwrap();
     assert!(matches!(build(&dir).1, CacheOutcome::Built { reason: RebuildReason::KeyChanged { .. }, .. }));
     // Another format, and NaN in a region (valid JSON cannot hold NaN: a string instead).
-    std::fs::write(&cache, text.replace("gcs-planner/regions-cache@1", "gcs-planner/regions-cache@0")).unwrap();
+    std::fs::write(&cache, text.replace("gcs-planner/regions-cache@1", "gcs-planner/regions-cache@0"))
+        .unwrap();
     assert!(matches!(read_cache(&cache, None), Err(RebuildReason::Format { .. })));
     let bad_b = text.replacen("\"b\":[", "\"b\":[\"NaN\",", 1);
     std::fs::write(&cache, bad_b).unwrap();
     assert!(matches!(read_cache(&cache, None), Err(RebuildReason::Corrupt(_))));
     // No temporary files left behind by the atomic writes.
-    let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp.")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp."))
+        .collect();
     assert!(leftovers.is_empty());
 }
 
@@ -226,16 +238,41 @@ fn cli_build_check_show() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         (String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
     };
-    let (stdout, stderr) = run(&["regions".as_ref(), "build".as_ref(), "--config".as_ref(), cfg.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    let (stdout, stderr) = run(&[
+        "regions".as_ref(),
+        "build".as_ref(),
+        "--config".as_ref(),
+        cfg.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
     assert!(stdout.contains("built") && stderr.contains("regions, coverage"), "{stdout}\n{stderr}");
     let (stdout, _) = run(&["regions".as_ref(), "build".as_ref(), "--config".as_ref(), cfg.as_os_str()]);
     assert!(stdout.starts_with("loaded"), "{stdout}");
     // The region file is readable by the node's reader.
     let set = gcs_planner::ros::regions::read_region_file(&out).unwrap();
     assert_eq!(set.joint_order, ["shoulder", "elbow"]);
-    let (stdout, _) = run(&["regions".as_ref(), "check".as_ref(), out.as_os_str(), "--config".as_ref(), cfg.as_os_str(), "--samples".as_ref(), "500".as_ref(), "--coverage-samples".as_ref(), "500".as_ref()]);
+    let (stdout, _) = run(&[
+        "regions".as_ref(),
+        "check".as_ref(),
+        out.as_os_str(),
+        "--config".as_ref(),
+        cfg.as_os_str(),
+        "--samples".as_ref(),
+        "500".as_ref(),
+        "--coverage-samples".as_ref(),
+        "500".as_ref(),
+    ]);
     assert!(stdout.contains("| home |") && stdout.contains("coverage:"), "{stdout}");
     let svg = dir.join("slice.svg");
-    run(&["regions".as_ref(), "show".as_ref(), dir.join("planar2_regions.cache.json").as_os_str(), "--svg".as_ref(), svg.as_os_str(), "--config".as_ref(), cfg.as_os_str()]);
+    run(&[
+        "regions".as_ref(),
+        "show".as_ref(),
+        dir.join("planar2_regions.cache.json").as_os_str(),
+        "--svg".as_ref(),
+        svg.as_os_str(),
+        "--config".as_ref(),
+        cfg.as_os_str(),
+    ]);
     assert!(std::fs::read_to_string(&svg).unwrap().contains("<polygon"));
 }

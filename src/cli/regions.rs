@@ -4,7 +4,9 @@ use gcs_planner::geometry::HPolytope;
 use gcs_planner::regions::cache::{read_cache, CACHE_FORMAT};
 use gcs_planner::regions::config::LoadedRobot;
 use gcs_planner::regions::verify::{check_region, free_space_coverage};
-use gcs_planner::regions::{load_or_build, BuildConfig, BuildProgress, CacheOutcome, CollisionChecker, RegionError};
+use gcs_planner::regions::{
+    load_or_build, BuildConfig, BuildProgress, CacheOutcome, CollisionChecker, RegionError,
+};
 use gcs_planner::robot::RobotScene;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -157,16 +159,24 @@ pub fn build(args: &BuildArgs) -> u8 {
                 config.cache_path().display()
             ),
         }
-        let uncertified: Vec<&str> = graph.regions.iter().filter(|r| !r.certified).map(|r| r.name.as_str()).collect();
+        let uncertified: Vec<&str> =
+            graph.regions.iter().filter(|r| !r.certified).map(|r| r.name.as_str()).collect();
         println!(
             "{m} regions, {:.1} hyperplanes per region, {} edges (overlap ≥ {} rad){}",
             faces as f64 / m.max(1) as f64,
             graph.edges.len(),
             graph.min_overlap,
-            if uncertified.is_empty() { String::new() } else { format!(", not certified: {}", uncertified.join(" ")) }
+            if uncertified.is_empty() {
+                String::new()
+            } else {
+                format!(", not certified: {}", uncertified.join(" "))
+            }
         );
         if let Some(out) = &args.out {
-            let v = graph.to_region_file(&format!("IRIS-ZO regions built by gcs-planner from {}", args.config.display()));
+            let v = graph.to_region_file(&format!(
+                "IRIS-ZO regions built by gcs-planner from {}",
+                args.config.display()
+            ));
             let text = serde_json::to_vec(&v).map_err(|e| RegionError::io(out, e))?;
             gcs_planner::regions::cache::write_atomic(out, &text)?;
             println!("wrote {}", out.display());

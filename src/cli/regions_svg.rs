@@ -25,15 +25,27 @@ fn clip(poly: &[P2], a: (f64, f64), b: f64) -> Vec<P2> {
 }
 
 /// Writes the slice of `file` through `args.at` on `args.dims` to `args.svg`.
-pub fn write(file: &RegionsFile, checker: Option<&dyn CollisionChecker>, args: &ShowArgs) -> Result<(), RegionError> {
+pub fn write(
+    file: &RegionsFile,
+    checker: Option<&dyn CollisionChecker>,
+    args: &ShowArgs,
+) -> Result<(), RegionError> {
     let n = file.joint_order.len();
     let (i, j) = match args.dims[..] {
         [i, j] if i < n && j < n && i != j => (i, j),
-        _ => return Err(RegionError::invalid("--dims", format!("{:?}: two different coordinates below {n}", args.dims))),
+        _ => {
+            return Err(RegionError::invalid(
+                "--dims",
+                format!("{:?}: two different coordinates below {n}", args.dims),
+            ))
+        }
     };
     let at: Vec<f64> = if !args.at.is_empty() {
         if args.at.len() != n {
-            return Err(RegionError::invalid("--at", format!("{} values for {n} coordinates", args.at.len())));
+            return Err(RegionError::invalid(
+                "--at",
+                format!("{} values for {n} coordinates", args.at.len()),
+            ));
         }
         args.at.clone()
     } else if let Some(Some(s)) = file.seeds.first() {
@@ -114,7 +126,9 @@ pub fn write(file: &RegionsFile, checker: Option<&dyn CollisionChecker>, args: &
             continue;
         }
         let color = HSLColor((k as f64 * 0.618_034) % 1.0, 0.7, 0.45);
-        chart.draw_series(std::iter::once(Polygon::new(poly.clone(), color.mix(0.25).filled()))).map_err(|e| err(&e))?;
+        chart
+            .draw_series(std::iter::once(Polygon::new(poly.clone(), color.mix(0.25).filled())))
+            .map_err(|e| err(&e))?;
         let mut closed = poly.clone();
         closed.push(poly[0]);
         chart

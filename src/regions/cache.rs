@@ -137,7 +137,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RegionError> {
 }
 
 /// Writes `graph` as a cache file with `key`.
-pub fn write_cache(path: &Path, key: &str, graph: &RegionGraph, coverage: f64, seconds: f64) -> Result<(), RegionError> {
+pub fn write_cache(
+    path: &Path,
+    key: &str,
+    graph: &RegionGraph,
+    coverage: f64,
+    seconds: f64,
+) -> Result<(), RegionError> {
     let regions = graph
         .regions
         .iter()
@@ -172,7 +178,8 @@ pub fn read_cache(path: &Path, key: Option<&str>) -> Result<(RegionGraph, f64), 
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err(RebuildReason::Missing),
         Err(e) => return Err(RebuildReason::Unreadable(e.to_string())),
     };
-    let v: serde_json::Value = serde_json::from_slice(&text).map_err(|e| RebuildReason::Corrupt(e.to_string()))?;
+    let v: serde_json::Value =
+        serde_json::from_slice(&text).map_err(|e| RebuildReason::Corrupt(e.to_string()))?;
     let format = v.get("format").and_then(|f| f.as_str()).unwrap_or("").to_string();
     if format != CACHE_FORMAT {
         return Err(RebuildReason::Format { found: format });
@@ -195,7 +202,11 @@ pub fn read_cache(path: &Path, key: Option<&str>) -> Result<(RegionGraph, f64), 
     let mut regions = Vec::with_capacity(f.regions.len());
     for (k, r) in f.regions.into_iter().enumerate() {
         let at = format!("regions[{k}] ('{}')", r.name);
-        if r.seed.len() != n || r.a.len() != r.b.len() || r.a.is_empty() || r.a.iter().any(|row| row.len() != n) {
+        if r.seed.len() != n
+            || r.a.len() != r.b.len()
+            || r.a.is_empty()
+            || r.a.iter().any(|row| row.len() != n)
+        {
             return Err(bad(format!("{at}: shapes do not match dimension {n}")));
         }
         let a = DMatrix::from_fn(r.a.len(), n, |i, j| r.a[i][j]);
@@ -203,7 +214,12 @@ pub fn read_cache(path: &Path, key: Option<&str>) -> Result<(RegionGraph, f64), 
         if !r.seed.iter().all(|x| x.is_finite()) {
             return Err(bad(format!("{at}: seed not finite")));
         }
-        regions.push(Region { name: r.name, polytope: p, seed: DVector::from_vec(r.seed), certified: r.certified });
+        regions.push(Region {
+            name: r.name,
+            polytope: p,
+            seed: DVector::from_vec(r.seed),
+            certified: r.certified,
+        });
     }
     let m = regions.len();
     if let Some(e) = f.edges.iter().find(|[i, j]| !(i < j && *j < m)) {

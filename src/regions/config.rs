@@ -128,7 +128,10 @@ impl BuildConfig {
         let mut names = std::collections::HashSet::new();
         for (i, s) in c.seeds.iter().enumerate() {
             if s.name.is_empty() || !names.insert(s.name.as_str()) {
-                return Err(RegionError::invalid(format!("seeds[{i}].name"), format!("'{}' is empty or repeated", s.name)));
+                return Err(RegionError::invalid(
+                    format!("seeds[{i}].name"),
+                    format!("'{}' is empty or repeated", s.name),
+                ));
             }
         }
         Ok(c)
@@ -178,7 +181,10 @@ impl BuildConfig {
 
     /// The hand seeds as configurations, checked against `checker`: length, finiteness,
     /// strictly inside the limits. Errors name `seeds.<name>`.
-    pub fn seed_configurations(&self, checker: &dyn CollisionChecker) -> Result<Vec<(String, DVector<f64>)>, RegionError> {
+    pub fn seed_configurations(
+        &self,
+        checker: &dyn CollisionChecker,
+    ) -> Result<Vec<(String, DVector<f64>)>, RegionError> {
         let (lb, ub) = checker.limits();
         let n = checker.dim();
         self.seeds
@@ -186,7 +192,10 @@ impl BuildConfig {
             .map(|s| {
                 let field = format!("seeds.{}", s.name);
                 if s.q.len() != n {
-                    return Err(RegionError::invalid(field, format!("{} values for {n} coordinates", s.q.len())));
+                    return Err(RegionError::invalid(
+                        field,
+                        format!("{} values for {n} coordinates", s.q.len()),
+                    ));
                 }
                 if let Some(i) = (0..n).find(|&i| !(s.q[i] > lb[i] && s.q[i] < ub[i])) {
                     let c = checker.coordinate_names().get(i).cloned().unwrap_or_default();

@@ -77,12 +77,14 @@ impl Ellipsoid {
 /// The maximum-volume ellipsoid inscribed in the bounded, full-dimensional polytope `p`.
 pub fn max_volume_inscribed(p: &HPolytope) -> Result<Ellipsoid, RegionError> {
     let n = p.dim();
-    let (c0, r0) = p.chebyshev_center()?.ok_or(RegionError::Solver {
-        what: "inscribed ellipsoid",
-        detail: "the polytope is empty".into(),
-    })?;
+    let (c0, r0) = p
+        .chebyshev_center()?
+        .ok_or(RegionError::Solver { what: "inscribed ellipsoid", detail: "the polytope is empty".into() })?;
     if r0 <= 0.0 {
-        return Err(RegionError::Solver { what: "inscribed ellipsoid", detail: "the polytope is flat".into() });
+        return Err(RegionError::Solver {
+            what: "inscribed ellipsoid",
+            detail: "the polytope is flat".into(),
+        });
     }
     let mut prog = ConicProgram::new();
     let lidx = |k: usize, j: usize| k * (k + 1) / 2 + j; // k ≥ j
@@ -154,7 +156,8 @@ mod tests {
 
     #[test]
     fn box_gives_the_axis_ellipse() {
-        let p = HPolytope::from_box(DVector::from_vec(vec![-1.0, 0.0]), DVector::from_vec(vec![1.0, 4.0])).unwrap();
+        let p = HPolytope::from_box(DVector::from_vec(vec![-1.0, 0.0]), DVector::from_vec(vec![1.0, 4.0]))
+            .unwrap();
         let e = max_volume_inscribed(&p).unwrap();
         assert!((&e.center - DVector::from_vec(vec![0.0, 2.0])).norm() < 1e-5, "{}", e.center);
         let shape = &e.l * e.l.transpose();
@@ -179,7 +182,10 @@ mod tests {
 
     #[test]
     fn metric_and_normal() {
-        let e = Ellipsoid { center: DVector::from_vec(vec![1.0, 0.0]), l: DMatrix::from_diagonal(&DVector::from_vec(vec![2.0, 1.0])) };
+        let e = Ellipsoid {
+            center: DVector::from_vec(vec![1.0, 0.0]),
+            l: DMatrix::from_diagonal(&DVector::from_vec(vec![2.0, 1.0])),
+        };
         let x = DVector::from_vec(vec![3.0, 0.0]);
         assert!((e.metric(&x) - 1.0).abs() < 1e-12);
         let nrm = e.normal_at(&DVector::from_vec(vec![1.0, 0.5])).unwrap();

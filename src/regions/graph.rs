@@ -57,7 +57,11 @@ pub type Bbox = (DVector<f64>, DVector<f64>);
 
 impl RegionGraph {
     /// The graph of `regions`, with edges where the overlap is at least `min_overlap`.
-    pub fn new(joint_order: Vec<String>, regions: Vec<Region>, min_overlap: f64) -> Result<Self, RegionError> {
+    pub fn new(
+        joint_order: Vec<String>,
+        regions: Vec<Region>,
+        min_overlap: f64,
+    ) -> Result<Self, RegionError> {
         if !(min_overlap >= 0.0 && min_overlap.is_finite()) {
             return Err(RegionError::invalid("graph.min_overlap", format!("{min_overlap} is not ≥ 0")));
         }
@@ -65,17 +69,17 @@ impl RegionGraph {
         for r in &regions {
             r.polytope.validate()?;
             if r.polytope.dim() != n || r.seed.len() != n {
-                return Err(RegionError::invalid(format!("region {}", r.name), format!("not of dimension {n}")));
+                return Err(RegionError::invalid(
+                    format!("region {}", r.name),
+                    format!("not of dimension {n}"),
+                ));
             }
         }
         let mut g = Self { joint_order, regions, edges: Vec::new(), min_overlap };
         let boxes = g.boxes()?;
         let pairs: Vec<(usize, usize)> =
             (0..g.regions.len()).flat_map(|i| (i + 1..g.regions.len()).map(move |j| (i, j))).collect();
-        g.edges = pairs
-            .into_par_iter()
-            .filter(|&(i, j)| g.adjacent(i, j, &boxes))
-            .collect();
+        g.edges = pairs.into_par_iter().filter(|&(i, j)| g.adjacent(i, j, &boxes)).collect();
         Ok(g)
     }
 
@@ -100,7 +104,18 @@ impl RegionGraph {
 
     /// Indices of the regions adjacent to region `i`.
     pub fn neighbors(&self, i: usize) -> Vec<usize> {
-        self.edges.iter().filter_map(|&(a, b)| if a == i { Some(b) } else if b == i { Some(a) } else { None }).collect()
+        self.edges
+            .iter()
+            .filter_map(|&(a, b)| {
+                if a == i {
+                    Some(b)
+                } else if b == i {
+                    Some(a)
+                } else {
+                    None
+                }
+            })
+            .collect()
     }
 
     /// The region holding `q` deepest (largest distance to its nearest face), if any.
@@ -137,10 +152,16 @@ impl RegionGraph {
         let settings = IrisZoSettings { require_seed_contained: true, ..settings.clone() };
         let grown = grow_region(checker, &name, q, None, &settings)?;
         tracing::info!(region = %name, faces = grown.polytope.num_faces(), "grew a region on demand");
-        self.regions.push(Region { name, polytope: grown.polytope, seed: q.clone(), certified: grown.certified });
+        self.regions.push(Region {
+            name,
+            polytope: grown.polytope,
+            seed: q.clone(),
+            certified: grown.certified,
+        });
         let k = self.regions.len() - 1;
         let boxes = self.boxes()?;
-        let new: Vec<(usize, usize)> = (0..k).into_par_iter().filter(|&i| self.adjacent(i, k, &boxes)).map(|i| (i, k)).collect();
+        let new: Vec<(usize, usize)> =
+            (0..k).into_par_iter().filter(|&i| self.adjacent(i, k, &boxes)).map(|i| (i, k)).collect();
         self.edges.extend(new);
         Ok((k, true))
     }
@@ -153,7 +174,8 @@ impl RegionGraph {
             .iter()
             .map(|r| {
                 let p = &r.polytope;
-                let a: Vec<Vec<f64>> = (0..p.num_faces()).map(|i| p.a.row(i).iter().copied().collect()).collect();
+                let a: Vec<Vec<f64>> =
+                    (0..p.num_faces()).map(|i| p.a.row(i).iter().copied().collect()).collect();
                 json!({"name": r.name, "num_halfspaces": p.num_faces(), "A": a, "b": p.b.as_slice()})
             })
             .collect();

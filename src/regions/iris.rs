@@ -116,7 +116,10 @@ impl IrisZoSettings {
         }
         let m = self.particles(1);
         if binomial_threshold(m, self.epsilon, round_delta(self.delta, 1)).is_none() {
-            return bad("num_particles", format!("{m} particles cannot prove ε = {} at δ = {}", self.epsilon, self.delta));
+            return bad(
+                "num_particles",
+                format!("{m} particles cannot prove ε = {} at δ = {}", self.epsilon, self.delta),
+            );
         }
         Ok(())
     }
@@ -167,7 +170,10 @@ pub fn grow_region(
         None => HPolytope::from_box(lb, ub)?,
     };
     if seed.len() != n || domain.dim() != n {
-        return Err(RegionError::invalid(format!("seeds.{name}"), format!("{} values for {n} coordinates", seed.len())));
+        return Err(RegionError::invalid(
+            format!("seeds.{name}"),
+            format!("{} values for {n} coordinates", seed.len()),
+        ));
     }
     let depth = (0..domain.num_faces())
         .map(|i| (domain.b[i] - (domain.a.row(i) * seed)[0]) / domain.a.row(i).norm())
@@ -191,10 +197,15 @@ pub fn grow_region(
     };
     for iteration in 0..settings.max_iterations {
         out.iterations = iteration + 1;
-        let anchor = if checker.is_free(ellipsoid.center.as_slice()) { ellipsoid.center.clone() } else { seed.clone() };
+        let anchor = if checker.is_free(ellipsoid.center.as_slice()) {
+            ellipsoid.center.clone()
+        } else {
+            seed.clone()
+        };
         out.checks += 1;
         let t0 = std::time::Instant::now();
-        let (p, certified) = separate(checker, &domain, &ellipsoid, &anchor, seed, settings, stream, &mut out)?;
+        let (p, certified) =
+            separate(checker, &domain, &ellipsoid, &anchor, seed, settings, stream, &mut out)?;
         let t_separate = t0.elapsed().as_secs_f64();
         out.polytope = p;
         out.certified = certified;
@@ -208,7 +219,16 @@ pub fn grow_region(
         };
         let growth = (next.log_det() - ellipsoid.log_det()).exp() - 1.0;
         let t_mvie = t1.elapsed().as_secs_f64();
-        tracing::debug!(region = name, iteration, faces = out.polytope.num_faces(), growth, rounds = out.rounds, t_separate, t_mvie, "IRIS-ZO iteration");
+        tracing::debug!(
+            region = name,
+            iteration,
+            faces = out.polytope.num_faces(),
+            growth,
+            rounds = out.rounds,
+            t_separate,
+            t_mvie,
+            "IRIS-ZO iteration"
+        );
         ellipsoid = next;
         out.ellipsoid = ellipsoid.clone();
         if growth < settings.termination_threshold {
@@ -216,11 +236,22 @@ pub fn grow_region(
         }
     }
     if !out.certified {
-        tracing::warn!(region = name, "not certified after {} rounds: {} of {} particles collide", out.rounds, out.last_test.0, out.last_test.1);
+        tracing::warn!(
+            region = name,
+            "not certified after {} rounds: {} of {} particles collide",
+            out.rounds,
+            out.last_test.0,
+            out.last_test.1
+        );
     }
     let t2 = std::time::Instant::now();
     out.polytope = out.polytope.remove_redundant(1e-9).unwrap_or(out.polytope);
-    tracing::debug!(region = name, faces = out.polytope.num_faces(), t_redundant = t2.elapsed().as_secs_f64(), "IRIS-ZO done");
+    tracing::debug!(
+        region = name,
+        faces = out.polytope.num_faces(),
+        t_redundant = t2.elapsed().as_secs_f64(),
+        "IRIS-ZO done"
+    );
     Ok(out)
 }
 
@@ -256,7 +287,9 @@ fn separate(
         if colliding.len() <= threshold {
             return Ok((p, true));
         }
-        // Bisection toward the anchor: the first colliding point along the segment.
+        // Bisection toward the round's anchor (inside the polytope and collision-free): the
+        // first colliding point found along the segment.
+        let anchor = if &start == anchor || checker.is_free(start.as_slice()) { &start } else { anchor };
         let steps = settings.bisection_steps;
         let mut boundary: Vec<DVector<f64>> = colliding
             .par_iter()
@@ -286,7 +319,7 @@ fn separate(
             if !inside {
                 continue; // cut off by a plane of this round already
             }
-            if let Some(plane) = plane_for(ellipsoid, x, seed, settings) {
+            if let Some(plane) = plane_for(ellipsoid, x, anchor, seed, settings) {
                 rows.push(plane);
                 added += 1;
             }
@@ -299,9 +332,17 @@ fn separate(
 }
 
 /// The separating plane `(a, b)` (unit `a`) at the colliding point `x`: tangent to the scaled
-/// ellipsoid through `x`, pulled in by the margin, but never past half the distance to the
-/// centre (nor to the seed, when it must stay inside).
-fn plane_for(e: &Ellipsoid, x: &DVector<f64>, seed: &DVector<f64>, s: &IrisZoSettings) -> Option<(DVector<f64>, f64)> {
+/// ellipsoid through `x`, pulled in by the margin but never past half the distance to the
+/// `anchor` (the round's collision-free interior point). When that plane would cut off the
+/// anchor, or the seed that must stay inside, the plane orthogonal to the segment from the
+/// seed (or the anchor) to `x` is used instead. `None` only when `x` is that point itself.
+fn plane_for(
+    e: &Ellipsoid,
+    x: &DVector<f64>,
+    anchor: &DVector<f64>,
+    seed: &DVector<f64>,
+    s: &IrisZoSettings,
+) -> Option<(DVector<f64>, f64)> {
     let place = |a: DVector<f64>, keep: &DVector<f64>| {
         let gap = a.dot(x) - a.dot(keep);
         (gap > 0.0).then(|| {
@@ -309,16 +350,14 @@ fn plane_for(e: &Ellipsoid, x: &DVector<f64>, seed: &DVector<f64>, s: &IrisZoSet
             (a, b)
         })
     };
-    let tangent = e.normal_at(x).and_then(|a| place(a, &e.center));
-    match tangent {
-        Some((a, b)) if !s.require_seed_contained || a.dot(seed) < b => Some((a, b)),
-        _ if s.require_seed_contained => {
-            let d = x - seed;
-            let norm = d.norm();
-            (norm > 0.0).then(|| place(d / norm, seed)).flatten()
-        }
-        other => other,
+    let keeps_seed = |p: &(DVector<f64>, f64)| !s.require_seed_contained || p.0.dot(seed) < p.1;
+    if let Some(p) = e.normal_at(x).and_then(|a| place(a, anchor)).filter(keeps_seed) {
+        return Some(p);
     }
+    let keep = if s.require_seed_contained { seed } else { anchor };
+    let d = x - keep;
+    let norm = d.norm();
+    (norm > 0.0).then(|| place(d / norm, keep)).flatten()
 }
 
 fn to_polytope(rows: &[(DVector<f64>, f64)], n: usize) -> HPolytope {
@@ -327,7 +366,11 @@ fn to_polytope(rows: &[(DVector<f64>, f64)], n: usize) -> HPolytope {
 }
 
 /// A start point strictly inside `p`: the anchor, else the seed, else the Chebyshev centre.
-fn interior_start(p: &HPolytope, anchor: &DVector<f64>, seed: &DVector<f64>) -> Result<DVector<f64>, RegionError> {
+fn interior_start(
+    p: &HPolytope,
+    anchor: &DVector<f64>,
+    seed: &DVector<f64>,
+) -> Result<DVector<f64>, RegionError> {
     let strictly = |x: &DVector<f64>| (0..p.num_faces()).all(|i| (p.a.row(i) * x)[0] < p.b[i]);
     if strictly(anchor) {
         return Ok(anchor.clone());

@@ -60,7 +60,10 @@ pub fn hit_and_run(
 ) -> Result<Vec<DVector<f64>>, RegionError> {
     let n = p.dim();
     if start.len() != n {
-        return Err(RegionError::invalid("hit-and-run start", format!("{} coordinates for dimension {n}", start.len())));
+        return Err(RegionError::invalid(
+            "hit-and-run start",
+            format!("{} coordinates for dimension {n}", start.len()),
+        ));
     }
     if let Some(i) = (0..p.num_faces()).find(|&i| (p.a.row(i) * start)[0] >= p.b[i]) {
         return Err(RegionError::invalid("hit-and-run start", format!("not strictly inside face {i}")));
@@ -143,7 +146,12 @@ impl<'a> Chain<'a> {
 pub fn uniform_in_box(lb: &DVector<f64>, ub: &DVector<f64>, count: usize, seed: u64) -> Vec<DVector<f64>> {
     let mut rng = ChaCha8Rng::seed_from_u64(mix_seed(seed, 0xB0C5));
     (0..count)
-        .map(|_| DVector::from_iterator(lb.len(), (0..lb.len()).map(|j| lb[j] + rng.random::<f64>() * (ub[j] - lb[j]))))
+        .map(|_| {
+            DVector::from_iterator(
+                lb.len(),
+                (0..lb.len()).map(|j| lb[j] + rng.random::<f64>() * (ub[j] - lb[j])),
+            )
+        })
         .collect()
 }
 
@@ -173,10 +181,12 @@ mod tests {
 
     #[test]
     fn whitened_directions_keep_a_thin_box_uniform() {
-        let p = HPolytope::from_box(DVector::from_vec(vec![0.0, 0.0]), DVector::from_vec(vec![100.0, 0.01])).unwrap();
-        let w = DMatrix::from_diagonal(&DVector::from_vec(vec![50.0, 0.005]));
-        let s = hit_and_run(&p, &DVector::from_vec(vec![1.0, 0.005]), Some(&w), 10_000, &HitAndRun::default(), 1)
+        let p = HPolytope::from_box(DVector::from_vec(vec![0.0, 0.0]), DVector::from_vec(vec![100.0, 0.01]))
             .unwrap();
+        let w = DMatrix::from_diagonal(&DVector::from_vec(vec![50.0, 0.005]));
+        let s =
+            hit_and_run(&p, &DVector::from_vec(vec![1.0, 0.005]), Some(&w), 10_000, &HitAndRun::default(), 1)
+                .unwrap();
         let mean_x = s.iter().map(|x| x[0]).sum::<f64>() / s.len() as f64;
         assert!((mean_x - 50.0).abs() < 2.0, "{mean_x}");
     }

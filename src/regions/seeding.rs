@@ -120,11 +120,18 @@ pub fn build_regions(
         .collect();
     let mut regions = grown.into_iter().collect::<Result<Vec<_>, _>>()?;
     let (test, _) = free_samples(checker, cov.samples, mix_seed(cov.seed, 1), 200 * cov.samples)?;
-    let mut covered: Vec<bool> = test.iter().map(|q| regions.iter().any(|r| r.polytope.contains(q, 0.0))).collect();
+    let mut covered: Vec<bool> =
+        test.iter().map(|q| regions.iter().any(|r| r.polytope.contains(q, 0.0))).collect();
     let frac = |c: &[bool]| c.iter().filter(|v| **v).count() as f64 / c.len() as f64;
     let report = |regions: &[Region], c: f64| {
         let last = regions.last().map(|r| r.name.clone()).unwrap_or_default();
-        progress(&BuildProgress { regions: regions.len(), max_regions: cov.max_regions, coverage: c, target: cov.target, last });
+        progress(&BuildProgress {
+            regions: regions.len(),
+            max_regions: cov.max_regions,
+            coverage: c,
+            target: cov.target,
+            last,
+        });
     };
     report(&regions, frac(&covered));
     let (mut failures, mut k, mut round) = (0, 0, 0u64);
@@ -154,7 +161,12 @@ pub fn build_regions(
 }
 
 /// A uniform collision-free configuration that no region holds, or none in the draw budget.
-fn uncovered_seed(checker: &dyn CollisionChecker, regions: &[Region], cov: &CoverageSettings, seed: u64) -> Option<DVector<f64>> {
+fn uncovered_seed(
+    checker: &dyn CollisionChecker,
+    regions: &[Region],
+    cov: &CoverageSettings,
+    seed: u64,
+) -> Option<DVector<f64>> {
     let (lb, ub) = checker.limits();
     let mut drawn = 0;
     let mut batch = 0u64;
@@ -162,9 +174,9 @@ fn uncovered_seed(checker: &dyn CollisionChecker, regions: &[Region], cov: &Cove
         let qs = uniform_in_box(&lb, &ub, 256, mix_seed(seed, batch));
         batch += 1;
         drawn += qs.len();
-        let hit = qs
-            .par_iter()
-            .position_first(|q| !regions.iter().any(|r| r.polytope.contains(q, 0.0)) && checker.is_free(q.as_slice()));
+        let hit = qs.par_iter().position_first(|q| {
+            !regions.iter().any(|r| r.polytope.contains(q, 0.0)) && checker.is_free(q.as_slice())
+        });
         if let Some(i) = hit {
             return Some(qs[i].clone());
         }

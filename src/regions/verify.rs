@@ -37,7 +37,12 @@ impl RegionCheck {
 
 /// Draws `samples` points of `p` uniformly (hit-and-run, [`VERIFY_SAMPLER`], `seed`) and
 /// counts those in collision.
-pub fn check_region(checker: &dyn CollisionChecker, p: &HPolytope, samples: usize, seed: u64) -> Result<RegionCheck, RegionError> {
+pub fn check_region(
+    checker: &dyn CollisionChecker,
+    p: &HPolytope,
+    samples: usize,
+    seed: u64,
+) -> Result<RegionCheck, RegionError> {
     let (c, r) = p
         .chebyshev_center()?
         .filter(|(_, r)| *r > 0.0)
