@@ -12,7 +12,7 @@ seeds:
   - {name: C, q: [0.0, 0.2, 0.0, -2.09, 0.0, -0.3, 1.5707963267948966]}
   - {name: L, q: [0.8, 0.7, 0.0, -1.6, 0.0, 0.0, 1.5707963267948966]}
   - {name: R, q: [-0.8, 0.7, 0.0, -1.6, 0.0, 0.0, 1.5707963267948966]}
-iris: {epsilon: 0.01, delta: 0.05, margin: 0.01, seed: 1234}
-coverage: {target: 0.5, samples: 2000, max_regions: 8, seed: 7}
+iris: {epsilon: 0.01, delta: 0.05, margin: 0.01, max_iterations: 6, seed: 1234}
+coverage: {target: 0.5, samples: 2000, max_regions: 30, seed: 7}
 min_overlap: 0.001
 cache: iiwa_regions.cache.json

@@ -225,7 +225,7 @@ pub fn read_cache(path: &Path, key: Option<&str>) -> Result<(RegionGraph, f64), 
     if let Some(e) = f.edges.iter().find(|[i, j]| !(i < j && *j < m)) {
         return Err(bad(format!("edge {e:?} for {m} regions")));
     }
-    if !(f.min_overlap >= 0.0 && f.min_overlap.is_finite()) || !f.coverage.is_finite() {
+    if !(f.min_overlap >= 0.0 && f.min_overlap.is_finite() && f.coverage.is_finite()) {
         return Err(bad("min_overlap or coverage not finite".into()));
     }
     let graph = RegionGraph {

@@ -138,7 +138,7 @@ pub fn max_volume_inscribed(p: &HPolytope) -> Result<Ellipsoid, RegionError> {
             l[(k, j)] = sol.x[l0 + lidx(k, j)];
         }
     }
-    if (0..n).any(|k| !(l[(k, k)] > 0.0)) || l.iter().any(|v| !v.is_finite()) {
+    if (0..n).any(|k| l[(k, k)].is_nan() || l[(k, k)] <= 0.0) || l.iter().any(|v| !v.is_finite()) {
         return Err(RegionError::Solver { what: "inscribed ellipsoid", detail: "degenerate factor".into() });
     }
     let center = c0 + DVector::from_iterator(n, (0..n).map(|j| sol.x[d0 + j]));

@@ -178,7 +178,7 @@ pub fn grow_region(
     let depth = (0..domain.num_faces())
         .map(|i| (domain.b[i] - (domain.a.row(i) * seed)[0]) / domain.a.row(i).norm())
         .fold(f64::INFINITY, f64::min);
-    if !(depth > 0.0) {
+    if depth.is_nan() || depth <= 0.0 {
         return Err(RegionError::invalid(format!("seeds.{name}"), "not strictly inside the joint limits"));
     }
     if !checker.is_free(seed.as_slice()) {

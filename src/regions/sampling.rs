@@ -169,7 +169,7 @@ mod tests {
         assert_eq!(s.len(), 20_000);
         assert!(s.iter().all(|x| p.contains(x, 1e-12)));
         let mean = s.iter().fold(DVector::zeros(2), |m, x| m + x) / s.len() as f64;
-        assert!((mean - DVector::from_vec(vec![1.0 / 3.0; 2])).norm() < 0.01, "{mean}");
+        assert!((&mean - DVector::from_vec(vec![1.0 / 3.0; 2])).norm() < 0.01, "{mean}");
         let left = s.iter().filter(|x| x[0] < 0.5).count() as f64 / s.len() as f64;
         assert!((left - 0.75).abs() < 0.015, "{left}");
         // Deterministic under the seed, different under another.
