@@ -271,8 +271,14 @@ fn cli_build_check_show() {
         dir.join("planar2_regions.cache.json").as_os_str(),
         "--svg".as_ref(),
         svg.as_os_str(),
-        "--config".as_ref(),
-        cfg.as_os_str(),
+        "--urdf".as_ref(),
+        dir.join("planar2.urdf").as_os_str(),
+        "--scene".as_ref(),
+        dir.join("planar2_boxes.json").as_os_str(),
     ]);
-    assert!(std::fs::read_to_string(&svg).unwrap().contains("<polygon"));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("<polygon") && text.matches("<rect").count() > 100,
+        "regions and colliding cells drawn"
+    );
 }

@@ -42,9 +42,8 @@ pub struct BuildArgs {
 pub struct CheckArgs {
     /// A region file (config/iiwa_regions.json format) or a cache file.
     pub file: PathBuf,
-    /// The build configuration whose robot and scene check the regions.
-    #[arg(long)]
-    pub config: PathBuf,
+    #[command(flatten)]
+    pub robot: RobotArgs,
     /// Samples per region.
     #[arg(long, default_value_t = 10_000)]
     pub samples: usize,
@@ -70,9 +69,37 @@ pub struct ShowArgs {
     /// The other coordinates of the slice (default: the first region's seed or centre).
     #[arg(long, allow_negative_numbers = true, value_delimiter = ',')]
     pub at: Vec<f64>,
-    /// A build configuration: draws the colliding configurations of the slice in gray.
-    #[arg(long)]
+    /// The robot (optional): draws the colliding configurations of the slice in gray.
+    #[command(flatten)]
+    pub robot: RobotArgs,
+}
+
+/// The robot and scene that check regions: a build configuration, or a URDF and a scene.
+#[derive(Debug, clap::Args)]
+pub struct RobotArgs {
+    /// A build configuration (its urdf, scene, mesh_roots and packages are used).
+    #[arg(long, conflicts_with = "urdf")]
     pub config: Option<PathBuf>,
+    /// The robot's URDF (instead of --config).
+    #[arg(long)]
+    pub urdf: Option<PathBuf>,
+    /// The scene (with --urdf).
+    #[arg(long, requires = "urdf")]
+    pub scene: Option<PathBuf>,
+}
+
+impl RobotArgs {
+    /// The robot, when one was given.
+    fn load(&self) -> Result<Option<LoadedRobot>, RegionError> {
+        if let Some(c) = &self.config {
+            return Ok(Some(load_config(c)?.1));
+        }
+        let Some(urdf) = &self.urdf else { return Ok(None) };
+        let v = serde_json::json!({"urdf": urdf, "scene": self.scene});
+        let c: BuildConfig =
+            serde_json::from_value(v).map_err(|e| RegionError::invalid("--urdf", e.to_string()))?;
+        Ok(Some(c.load_robot()?))
+    }
 }
 
 /// Named regions of a file, with their joint order.
@@ -215,7 +242,8 @@ fn checker_for(file: &RegionsFile, scene: &RobotScene) -> Result<(), RegionError
 pub fn check(args: &CheckArgs) -> u8 {
     let run = || -> Result<(), RegionError> {
         let file = read_regions(&args.file).map_err(|e| RegionError::invalid("FILE", e))?;
-        let (_, robot) = load_config(&args.config)?;
+        let robot =
+            args.robot.load()?.ok_or_else(|| RegionError::invalid("--config", "give --config or --urdf"))?;
         checker_for(&file, &robot.scene)?;
         println!("| region | hyperplanes | Chebyshev radius (rad) | samples | in collision | fraction | 95 % upper bound |");
         println!("|---|---|---|---|---|---|---|");
@@ -251,14 +279,10 @@ pub fn check(args: &CheckArgs) -> u8 {
 pub fn show(args: &ShowArgs) -> u8 {
     let run = || -> Result<(), RegionError> {
         let file = read_regions(&args.file).map_err(|e| RegionError::invalid("FILE", e))?;
-        let robot = match &args.config {
-            Some(c) => {
-                let (_, r) = load_config(c)?;
-                checker_for(&file, &r.scene)?;
-                Some(r)
-            }
-            None => None,
-        };
+        let robot = args.robot.load()?;
+        if let Some(r) = &robot {
+            checker_for(&file, &r.scene)?;
+        }
         super::regions_svg::write(&file, robot.as_ref().map(|r| &r.scene as &dyn CollisionChecker), args)
     };
     report(run())

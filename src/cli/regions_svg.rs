@@ -88,7 +88,8 @@ pub fn write(
     let err = |e: &dyn std::fmt::Display| RegionError::io(&args.svg, e);
     let root = SVGBackend::new(&args.svg, (800, 720)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
-    let title = format!("{} regions, slice q{i}-q{j}", file.polytopes.len());
+    let title =
+        format!("{} regions: slice {} × {}", file.polytopes.len(), file.joint_order[i], file.joint_order[j]);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 18))
         .margin(12)
