@@ -239,7 +239,9 @@ pub fn read_cache(path: &Path, key: Option<&str>) -> Result<(RegionGraph, f64), 
 
 /// Loads the region graph of `config` from its cache when the cache is valid and its key
 /// matches; else builds it (hand seeds, then automatic seeds) and writes the cache
-/// atomically. `robot` comes from [`BuildConfig::load_robot`] (the node keeps it to call
+/// atomically (a failed write is logged, the built graph still returned). Regions added
+/// later by [`RegionGraph::grow_at`] are kept by calling [`write_cache`] with
+/// [`cache_key`]. `robot` comes from [`BuildConfig::load_robot`] (the node keeps it to call
 /// [`RegionGraph::grow_at`]). `progress` is called after each region of a build.
 pub fn load_or_build(
     config: &BuildConfig,
@@ -265,6 +267,9 @@ pub fn load_or_build(
     let (regions, coverage) = build_regions(&robot.scene, &seeds, &config.iris, &config.coverage, progress)?;
     let graph = RegionGraph::new(names, regions, config.min_overlap)?;
     let seconds = t0.elapsed().as_secs_f64();
-    write_cache(&path, &key, &graph, coverage, seconds)?;
+    if let Err(e) = write_cache(&path, &key, &graph, coverage, seconds) {
+        // The regions are good; only the next start will build again.
+        tracing::warn!("region cache not written: {e}");
+    }
     Ok((graph, CacheOutcome::Built { reason, seconds, coverage }))
 }
