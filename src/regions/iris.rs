@@ -288,7 +288,7 @@ fn separate(
             return Ok((p, true));
         }
         // Bisection toward the round's anchor (inside the polytope and collision-free): the
-        // first colliding point found along the segment.
+        // colliding side of a free/colliding transition on the segment, to 2^-steps of its length.
         let anchor = if &start == anchor || checker.is_free(start.as_slice()) { &start } else { anchor };
         let steps = settings.bisection_steps;
         let mut boundary: Vec<DVector<f64>> = colliding
