@@ -6,7 +6,7 @@
 //! and the bin, its clearance sampled every millisecond, and the joint limits.
 
 use gcs_planner::robot::{MeshResolver, RobotModel, RobotScene, SceneFile};
-use gcs_planner::ros::config::{read_config, NodeConfig};
+use gcs_planner::ros::config::{read_config, NodeConfig, RegionSource};
 use gcs_planner::ros::jobs::{plan_problem, watch, PlanContext, Watch, WATCH_FRACTION};
 use gcs_planner::ros::msgs::{error_codes, Header, JointGoal, JointState, PlanTrajectoryRequest};
 use gcs_planner::ros::regions::read_region_file;
@@ -72,7 +72,8 @@ fn min_clearance(scene: &RobotScene, traj: &Trajectory, dt: f64) -> f64 {
 fn planned_tour() -> (NodeConfig, State, PlanContext, Trajectory, PlanTrajectoryRequest, String) {
     let cfg = read_config(&here("config/iiwa.yaml")).expect("bundled config");
     let urdf = std::fs::read_to_string(here("urdf/iiwa14.urdf")).expect("urdf");
-    let regions = read_region_file(&cfg.regions_file).expect("regions");
+    let RegionSource::File(file) = &cfg.regions else { panic!("the bundled config names a region file") };
+    let regions = read_region_file(file).expect("regions");
     let mut state = State::new(regions, attachments_scene(cfg.scene_file.as_deref()).expect("scene file"));
     state.set_robot(&urdf, "test", &cfg);
     assert!(state.world.is_some(), "collision model: {}", state.last_error);

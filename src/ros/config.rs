@@ -10,6 +10,16 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// Where the node's regions come from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RegionSource {
+    /// A region file (`regions_file`, see [`super::regions`]).
+    File(PathBuf),
+    /// A region build configuration (`regions_build`, see [`crate::regions::config`]): loaded
+    /// from its cache or built at start, grown at starts and goals no region holds.
+    Build(PathBuf),
+}
+
 /// Where a replan starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -106,7 +116,10 @@ struct File {
     node_name: String,
     #[serde(default)]
     robot_description_file: Option<PathBuf>,
-    regions_file: PathBuf,
+    #[serde(default)]
+    regions_file: Option<PathBuf>,
+    #[serde(default)]
+    regions_build: Option<PathBuf>,
     #[serde(default)]
     service_mapping: Mapping,
     #[serde(default = "default_period")]
@@ -160,8 +173,8 @@ pub struct NodeConfig {
     pub node_name: String,
     /// URDF to use until (or instead of) `/robot_description`.
     pub robot_description_file: Option<PathBuf>,
-    /// The region file (see [`super::regions`]).
-    pub regions_file: PathBuf,
+    /// Where the regions come from.
+    pub regions: RegionSource,
     /// Service framing.
     pub service_mapping: Mapping,
     /// Sampling period of published trajectories, seconds.
@@ -275,6 +288,16 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
             format!("{} must be below the order", planner.continuity_order),
         ));
     }
+    let regions = match (&f.regions_file, &f.regions_build) {
+        (Some(p), None) => RegionSource::File(resolve(p)),
+        (None, Some(p)) => RegionSource::Build(resolve(p)),
+        (Some(_), Some(_)) => {
+            return Err(bad("regions_build", "give regions_file or regions_build, not both".into()))
+        }
+        (None, None) => {
+            return Err(bad("regions_file", "missing: give regions_file or regions_build".into()))
+        }
+    };
     let od = ObstacleSettings::default();
     let of = &f.obstacles;
     let obstacles = ObstacleSettings {
@@ -296,7 +319,7 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
     Ok(NodeConfig {
         node_name: f.node_name,
         robot_description_file: f.robot_description_file.as_deref().map(resolve),
-        regions_file: resolve(&f.regions_file),
+        regions,
         service_mapping: f.service_mapping,
         trajectory_period_s: f.trajectory_period_s,
         trajectory_max_points: f.trajectory_max_points,
@@ -321,7 +344,7 @@ mod tests {
         let c =
             read_config(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/config/iiwa.yaml"))).expect("config");
         assert_eq!(c.node_name, "gcs_planner");
-        assert!(c.regions_file.exists(), "{}", c.regions_file.display());
+        assert!(matches!(&c.regions, RegionSource::File(p) if p.exists()), "{:?}", c.regions);
         assert!(c.robot_description_file.as_ref().is_some_and(|p| p.exists()));
         assert_eq!(c.service_mapping, Mapping::Cyclone);
     }
@@ -337,6 +360,9 @@ mod tests {
         };
         assert!(try_one("regions_file: r.json\n").is_ok());
         assert!(try_one("regions_file: r.json\nbogus: 1\n").unwrap_err().contains("bogus"));
+        assert!(try_one("regions_build: b.yaml\n").is_ok());
+        assert!(try_one("regions_file: r.json\nregions_build: b.yaml\n").unwrap_err().contains("not both"));
+        assert!(try_one("node_name: x\n").unwrap_err().contains("regions_file"));
         assert!(try_one("regions_file: r.json\ntrajectory_period_s: 0\n")
             .unwrap_err()
             .contains("trajectory_period_s"));

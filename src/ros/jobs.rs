@@ -8,11 +8,12 @@ use super::msgs::{error_codes, Header, JointState, PlanTrajectoryRequest, PlanTr
 use super::regions::RegionSet;
 use super::replan::{clearance_along, replan_request, ActivePlan, Clearance};
 use super::request::{
-    check_clearance, problem_for_request_from, response_for_result, start_configuration, start_velocity,
-    PlannerDefaults,
+    check_clearance, point_goals, problem_for_request_from, response_for_result, start_configuration,
+    start_velocity, PlannerDefaults,
 };
 use crate::robot::RobotSetup;
 use crate::trajopt::{plan, PlannerSettings, Problem, Trajectory};
+use nalgebra::DVector;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -29,6 +30,45 @@ pub struct PlanContext {
     pub period_s: f64,
     /// Most points of a trajectory message.
     pub max_points: usize,
+}
+
+/// The problem of `req` from the start it names (or `latest`), with the robot among the
+/// reported obstacles; the response when it cannot be planned.
+pub fn build_problem(
+    req: &PlanTrajectoryRequest,
+    ctx: &PlanContext,
+    latest: Option<&JointState>,
+    setup: Option<&Arc<RobotSetup>>,
+) -> Result<Problem, Box<PlanTrajectoryResponse>> {
+    let fail = |code: i32, message: String| {
+        Box::new(PlanTrajectoryResponse {
+            request_id: req.request_id.clone(),
+            error_code: code,
+            message,
+            ..Default::default()
+        })
+    };
+    let limits = &ctx.limits;
+    let q0 = start_configuration(req, latest, limits).map_err(|r| fail(r.code, r.message))?;
+    let v0 = start_velocity(req, latest, limits).map_err(|r| fail(r.code, r.message))?;
+    let mut problem =
+        problem_for_request_from(req, &q0, v0.as_ref(), limits, &ctx.regions.regions, &ctx.defaults)
+            .map_err(|r| fail(r.code, r.message))?;
+    problem.robot = setup.cloned();
+    check_clearance(&problem).map_err(|r| fail(r.code, r.message))?;
+    Ok(problem)
+}
+
+/// The start and point goals of `req` that no region of `ctx` holds (growth candidates).
+pub fn outside_points(
+    req: &PlanTrajectoryRequest,
+    ctx: &PlanContext,
+    latest: Option<&JointState>,
+) -> Vec<DVector<f64>> {
+    let mut points: Vec<DVector<f64>> = start_configuration(req, latest, &ctx.limits).into_iter().collect();
+    points.extend(point_goals(req, &ctx.limits).unwrap_or_default());
+    points.retain(|q| !ctx.regions.regions.iter().any(|r| r.contains(q, 1e-9)));
+    points
 }
 
 /// A planned request: the response and the exact trajectory when solved.

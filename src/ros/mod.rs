@@ -3,6 +3,7 @@
 
 pub mod config;
 pub mod files;
+pub mod grower;
 pub mod jobs;
 pub mod joints;
 pub mod msgs;

@@ -5,8 +5,9 @@
 //! obstacle comes within `min_distance`. Planning runs on blocking worker threads; the
 //! message loop never waits for it, and at most one check or replan runs at a time.
 
-use super::config::{Mapping, NodeConfig};
-use super::jobs::{plan_problem, watch, Planned, Watch};
+use super::config::{Mapping, NodeConfig, RegionSource};
+use super::grower::Grower;
+use super::jobs::{build_problem, outside_points, plan_problem, watch, PlanContext, Planned, Watch};
 use super::msgs::*;
 use super::regions::read_region_file;
 use super::scene_msgs::*;
@@ -64,9 +65,22 @@ fn abs_name(full: &str) -> Result<Name, NodeError> {
 
 /// Runs the node until Ctrl-C.
 pub fn run_node(cfg: &NodeConfig) -> Result<(), NodeError> {
-    let regions = read_region_file(&cfg.regions_file).map_err(|e| NodeError::Data(e.to_string()))?;
     let attachments = attachments_scene(cfg.scene_file.as_deref()).map_err(NodeError::Data)?;
-    let mut state = State::new(regions, attachments);
+    let mut state = match &cfg.regions {
+        RegionSource::File(p) => {
+            let regions = read_region_file(p).map_err(|e| NodeError::Data(e.to_string()))?;
+            State::new(regions, attachments)
+        }
+        RegionSource::Build(p) => {
+            let t0 = Instant::now();
+            let (grower, outcome) =
+                Grower::load(p).map_err(|e| NodeError::Data(format!("{}: {e}", p.display())))?;
+            info!(?outcome, seconds = t0.elapsed().as_secs_f64(), "region graph ready");
+            let mut s = State::new(grower.region_set(), attachments);
+            s.grower = Some(std::sync::Arc::new(std::sync::Mutex::new(grower)));
+            s
+        }
+    };
     if let Some(f) = &cfg.robot_description_file {
         let text =
             std::fs::read_to_string(f).map_err(|e| NodeError::Data(format!("{}: {e}", f.display())))?;
@@ -80,7 +94,14 @@ pub fn run_node(cfg: &NodeConfig) -> Result<(), NodeError> {
 /// A finished blocking job.
 enum Done {
     /// A planned request.
-    Plan { id: RmwRequestId, req: Box<PlanTrajectoryRequest>, planned: Box<Planned>, received: Instant },
+    Plan {
+        id: RmwRequestId,
+        req: Box<PlanTrajectoryRequest>,
+        planned: Box<Planned>,
+        received: Instant,
+        /// The regions after growing some for the request.
+        regions: Option<std::sync::Arc<super::regions::RegionSet>>,
+    },
     /// A watch of plan `plan_id` started at `started` (the update it answers at `update`).
     Watch { plan_id: u64, watch: Box<Watch>, started: Instant, update: Option<Instant> },
 }
@@ -197,7 +218,19 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                         (Ok(problem), Some(ctx)) => {
                             let job = tokio::task::spawn_blocking(move || {
                                 let planned = plan_problem(&req, &problem, &ctx, Header::default());
-                                Done::Plan { id, req: Box::new(req), planned: Box::new(planned), received }
+                                Done::Plan { id, req: Box::new(req), planned: Box::new(planned), received, regions: None }
+                            });
+                            pending.push(job);
+                        }
+                        (Err(resp), Some(ctx))
+                            if state.grower.is_some()
+                                && [error_codes::START_STATE_INVALID, error_codes::GOAL_STATE_INVALID]
+                                    .contains(&resp.error_code)
+                                && !outside_points(&req, &ctx, state.latest.as_ref()).is_empty() =>
+                        {
+                            let (grower, latest, setup) = (state.grower.clone(), state.latest.clone(), state.setup.clone());
+                            let job = tokio::task::spawn_blocking(move || {
+                                grow_and_plan(id, req, ctx, grower, latest, setup, received)
                             });
                             pending.push(job);
                         }
@@ -221,7 +254,10 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                     continue;
                 };
                 match done {
-                    Done::Plan { id, req, planned, received } => {
+                    Done::Plan { id, req, planned, received, regions } => {
+                        if let Some(r) = regions {
+                            state.regions = r;
+                        }
                         let resp = planned.response;
                         info!(
                             request = resp.request_id.as_str(),
@@ -272,6 +308,49 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
             }
         }
     }
+}
+
+/// Grows regions at the request's start and goals that no region holds, then plans it.
+fn grow_and_plan(
+    id: RmwRequestId,
+    req: PlanTrajectoryRequest,
+    mut ctx: PlanContext,
+    grower: Option<std::sync::Arc<std::sync::Mutex<Grower>>>,
+    latest: Option<JointState>,
+    setup: Option<std::sync::Arc<crate::robot::RobotSetup>>,
+    received: Instant,
+) -> Done {
+    let points = outside_points(&req, &ctx, latest.as_ref());
+    let grown = grower.as_ref().map(|g| match g.lock() {
+        Ok(mut g) => g.grow(&points).map(|n| (n, g.region_set())),
+        Err(_) => Err("the region grower failed earlier".into()),
+    });
+    let fail = |message: String| Planned {
+        response: PlanTrajectoryResponse {
+            request_id: req.request_id.clone(),
+            error_code: error_codes::START_STATE_INVALID,
+            message,
+            ..Default::default()
+        },
+        trajectory: None,
+    };
+    let (planned, regions) = match grown {
+        Some(Ok((n, regions))) => {
+            info!(request = req.request_id.as_str(), grown = n, "regions grown for a request");
+            let regions = std::sync::Arc::new(regions);
+            ctx.regions = regions.clone();
+            let planned = match build_problem(&req, &ctx, latest.as_ref(), setup.as_ref()) {
+                Ok(problem) => plan_problem(&req, &problem, &ctx, Header::default()),
+                Err(resp) => Planned { response: *resp, trajectory: None },
+            };
+            (planned, Some(regions))
+        }
+        Some(Err(e)) => {
+            (fail(format!("no region holds a start or goal and none could be grown there: {e}")), None)
+        }
+        None => (fail("no region holds a start or goal".into()), None),
+    };
+    Done::Plan { id, req: Box::new(req), planned: Box::new(planned), received, regions }
 }
 
 /// Acts on a finished watch of plan `plan_id`.

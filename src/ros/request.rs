@@ -212,6 +212,21 @@ pub fn check_clearance(problem: &Problem) -> Result<(), Rejection> {
     Ok(())
 }
 
+/// The goals of `req` given as positions, in robot order (boxes left out).
+pub fn point_goals(
+    req: &PlanTrajectoryRequest,
+    limits: &JointLimits,
+) -> Result<Vec<DVector<f64>>, Rejection> {
+    let order = joint_order(&req.joint_names, limits, "joint_names", codes::INVALID_GOAL_CONSTRAINTS)?;
+    let mut out = Vec::new();
+    for (k, g) in req.goals.iter().enumerate() {
+        if let ConvexSet::Point(p) = goal_set(g, k, &order)? {
+            out.push(p);
+        }
+    }
+    Ok(out)
+}
+
 /// A goal as a convex set in robot order.
 fn goal_set(g: &JointGoal, k: usize, order: &[usize]) -> Result<ConvexSet, Rejection> {
     let code = codes::INVALID_GOAL_CONSTRAINTS;

@@ -2,13 +2,13 @@
 //! reported obstacles, the active trajectory, and the status it reports on `~/status`.
 
 use super::config::NodeConfig;
-use super::jobs::PlanContext;
+use super::grower::Grower;
+use super::jobs::{build_problem, PlanContext};
 use super::joints::{joint_limits_from_urdf, JointLimits};
 use super::msgs::{error_codes, JointState, PlanTrajectoryRequest, PlanTrajectoryResponse, StringMsg};
 use super::objects::WorldObjects;
 use super::regions::RegionSet;
 use super::replan::ActivePlan;
-use super::request::{check_clearance, problem_for_request_from, start_configuration, start_velocity};
 use super::scene_msgs::CollisionObject;
 use super::world::CollisionWorld;
 use crate::robot::{RobotSetup, SceneFile};
@@ -25,6 +25,8 @@ pub struct State {
     pub latest: Option<JointState>,
     /// The region graph.
     pub regions: Arc<RegionSet>,
+    /// With `regions_build`: grows regions at starts and goals no region holds.
+    pub grower: Option<Arc<std::sync::Mutex<Grower>>>,
     /// The configured attachments (scene file without its obstacles).
     pub attachments: SceneFile,
     /// The robot's collision model and the reported objects.
@@ -62,6 +64,7 @@ impl State {
             limits: None,
             latest: None,
             regions: Arc::new(regions),
+            grower: None,
             attachments,
             world: None,
             setup: None,
@@ -228,26 +231,15 @@ impl State {
         req: &PlanTrajectoryRequest,
         cfg: &NodeConfig,
     ) -> Result<Problem, Box<PlanTrajectoryResponse>> {
-        let fail = |code: i32, message: String| {
-            Box::new(PlanTrajectoryResponse {
+        let Some(ctx) = self.context(cfg) else {
+            return Err(Box::new(PlanTrajectoryResponse {
                 request_id: req.request_id.clone(),
-                error_code: code,
-                message,
+                error_code: error_codes::FAILURE,
+                message: "no robot description yet".into(),
                 ..Default::default()
-            })
+            }));
         };
-        let Some(limits) = &self.limits else {
-            return Err(fail(error_codes::FAILURE, "no robot description yet".into()));
-        };
-        let latest = self.latest.as_ref();
-        let q0 = start_configuration(req, latest, limits).map_err(|r| fail(r.code, r.message))?;
-        let v0 = start_velocity(req, latest, limits).map_err(|r| fail(r.code, r.message))?;
-        let mut problem =
-            problem_for_request_from(req, &q0, v0.as_ref(), limits, &self.regions.regions, &cfg.planner)
-                .map_err(|r| fail(r.code, r.message))?;
-        problem.robot.clone_from(&self.setup);
-        check_clearance(&problem).map_err(|r| fail(r.code, r.message))?;
-        Ok(problem)
+        build_problem(req, &ctx, self.latest.as_ref(), self.setup.as_ref())
     }
 
     /// Makes a solved plan the active one.
