@@ -10,7 +10,7 @@ use gcs_planner::ros::grower::Grower;
 use gcs_planner::ros::jobs::{build_problem, outside_points, plan_problem};
 use gcs_planner::ros::msgs::{error_codes, Header, JointGoal, JointState, PlanTrajectoryRequest};
 use gcs_planner::ros::state::State;
-use gcs_planner::ros::world::attachments_scene;
+use gcs_planner::ros::world::node_scene;
 use nalgebra::DVector;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -35,7 +35,8 @@ fn a_goal_no_region_holds_gets_a_grown_region_and_is_planned() {
     .unwrap();
     std::fs::write(
         dir.join("node.yaml"),
-        "regions_build: build.yaml\nrobot_description_file: planar2.urdf\n",
+        // The scene's boxes join the minimum-distance rows (the default with regions_build).
+        "regions_build: build.yaml\nrobot_description_file: planar2.urdf\nscene_file: planar2_boxes.json\n",
     )
     .unwrap();
     let cfg = read_config(&dir.join("node.yaml")).expect("node config");
@@ -48,7 +49,10 @@ fn a_goal_no_region_holds_gets_a_grown_region_and_is_planned() {
     let regions = grower.region_set();
     assert_eq!(regions.regions.len(), 1);
 
-    let mut state = State::new(regions, attachments_scene(None).unwrap());
+    assert!(cfg.obstacles.scene_obstacles);
+    let scene = node_scene(cfg.scene_file.as_deref(), cfg.obstacles.scene_obstacles).unwrap();
+    assert!(!scene.obstacles.is_empty());
+    let mut state = State::new(regions, scene);
     state.grower = Some(Arc::new(std::sync::Mutex::new(grower)));
     state.set_robot(&std::fs::read_to_string(dir.join("planar2.urdf")).unwrap(), "test", &cfg);
     let names = state.limits.as_ref().expect("the planar arm's joints").names.clone();
@@ -60,7 +64,17 @@ fn a_goal_no_region_holds_gets_a_grown_region_and_is_planned() {
         .map(|k| k as f64 / 100.0)
         .find(|&t| !inside(&(&home + (&up - &home) * t)))
         .expect("up is outside");
-    let goal: Vec<f64> = (&home + (&up - &home) * (t_out + 0.03).min(1.0)).iter().copied().collect();
+    // ... and clear of the boxes by 0.03 m (the goal must keep min_distance).
+    state.refresh_setup();
+    let setup = state.setup.clone().expect("the boxes as minimum-distance obstacles");
+    let clear = |q: &DVector<f64>| setup.clearance(q.as_slice()).map_or(f64::INFINITY, |d| d.distance);
+    let goal: Vec<f64> = (1..=30)
+        .map(|k| &home + (&up - &home) * (t_out + 0.01 * k as f64).min(1.0))
+        .find(|q| clear(q) >= 0.03)
+        .expect("a free goal past the region's face")
+        .iter()
+        .copied()
+        .collect();
     let req = PlanTrajectoryRequest {
         request_id: "far".into(),
         start: JointState { name: names, position: vec![0.0, 0.3], ..JointState::default() },
@@ -83,7 +97,7 @@ fn a_goal_no_region_holds_gets_a_grown_region_and_is_planned() {
     assert!(regions.regions.len() >= 2);
     assert!(regions.regions.iter().any(|r| r.contains(&outside[0], 1e-9)));
     ctx.regions = Arc::new(regions);
-    let problem = build_problem(&req, &ctx, None, None).expect("now plannable");
+    let problem = build_problem(&req, &ctx, None, Some(&setup)).expect("now plannable");
     let planned = plan_problem(&req, &problem, &ctx, Header::default());
     assert_eq!(planned.response.error_code, error_codes::SUCCESS, "{}", planned.response.message);
     let traj = planned.trajectory.expect("trajectory");
@@ -97,6 +111,13 @@ fn a_goal_no_region_holds_gets_a_grown_region_and_is_planned() {
             assert!(region.contains(&c.into_owned(), 1e-6), "a control point outside its region");
         }
     }
+    let report = planned.response.message.clone();
+    let clearance = (0..=1000)
+        .map(|k| traj.start_time() + traj.duration() * k as f64 / 1000.0)
+        .filter_map(|t| setup.clearance(traj.position(t).unwrap().as_slice()))
+        .map(|d| d.distance)
+        .fold(f64::INFINITY, f64::min);
+    assert!(clearance >= 0.95 * cfg.obstacles.min_distance_m, "clearance {clearance} ({report})");
     // The grown region was saved: the next start loads it.
     let (g, o) = Grower::load(build).expect("loaded");
     assert!(matches!(o, CacheOutcome::Loaded { .. }), "{o:?}");

@@ -12,7 +12,7 @@ use gcs_planner::ros::msgs::{error_codes, Header, JointGoal, JointState, PlanTra
 use gcs_planner::ros::regions::read_region_file;
 use gcs_planner::ros::scene_msgs::{operation, primitive, CollisionObject, Point, Pose, SolidPrimitive};
 use gcs_planner::ros::state::State;
-use gcs_planner::ros::world::attachments_scene;
+use gcs_planner::ros::world::node_scene;
 use gcs_planner::trajopt::Trajectory;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -74,7 +74,7 @@ fn planned_tour() -> (NodeConfig, State, PlanContext, Trajectory, PlanTrajectory
     let urdf = std::fs::read_to_string(here("urdf/iiwa14.urdf")).expect("urdf");
     let RegionSource::File(file) = &cfg.regions else { panic!("the bundled config names a region file") };
     let regions = read_region_file(file).expect("regions");
-    let mut state = State::new(regions, attachments_scene(cfg.scene_file.as_deref()).expect("scene file"));
+    let mut state = State::new(regions, node_scene(cfg.scene_file.as_deref(), false).expect("scene file"));
     state.set_robot(&urdf, "test", &cfg);
     assert!(state.world.is_some(), "collision model: {}", state.last_error);
     let names = state.limits.as_ref().expect("limits").names.clone();

@@ -50,6 +50,10 @@ pub struct ObstacleSettings {
     pub latency_s: f64,
     /// Updates within this window after the first are handled together (s, default 0.05).
     pub coalesce_s: f64,
+    /// The scene file's obstacles join the reported ones in the minimum-distance rows and the
+    /// checks (default: with `regions_build`, whose regions are only probabilistically free;
+    /// not with `regions_file`).
+    pub scene_obstacles: bool,
 }
 
 impl Default for ObstacleSettings {
@@ -62,6 +66,7 @@ impl Default for ObstacleSettings {
             replan_from: ReplanFrom::Trajectory,
             latency_s: 1.0,
             coalesce_s: 0.05,
+            scene_obstacles: false,
         }
     }
 }
@@ -76,6 +81,7 @@ struct ObstacleFile {
     replan_from: Option<ReplanFrom>,
     latency_s: Option<f64>,
     coalesce_s: Option<f64>,
+    scene_obstacles: Option<bool>,
 }
 
 /// Which request/reply framing of ROS 2 services to speak (ros2-client's service mappings).
@@ -308,6 +314,7 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
         replan_from: of.replan_from.unwrap_or(od.replan_from),
         latency_s: nonneg("obstacles.latency_s", of.latency_s, od.latency_s)?,
         coalesce_s: nonneg("obstacles.coalesce_s", of.coalesce_s, od.coalesce_s)?,
+        scene_obstacles: of.scene_obstacles.unwrap_or(matches!(regions, RegionSource::Build(_))),
     };
     let mut static_transforms = BTreeMap::new();
     for (frame, p) in &f.static_transforms {

@@ -12,7 +12,7 @@ use super::msgs::*;
 use super::regions::read_region_file;
 use super::scene_msgs::*;
 use super::state::State;
-use super::world::attachments_scene;
+use super::world::node_scene;
 use futures::stream::{FuturesUnordered, StreamExt};
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
@@ -65,7 +65,8 @@ fn abs_name(full: &str) -> Result<Name, NodeError> {
 
 /// Runs the node until Ctrl-C.
 pub fn run_node(cfg: &NodeConfig) -> Result<(), NodeError> {
-    let attachments = attachments_scene(cfg.scene_file.as_deref()).map_err(NodeError::Data)?;
+    let attachments =
+        node_scene(cfg.scene_file.as_deref(), cfg.obstacles.scene_obstacles).map_err(NodeError::Data)?;
     let mut state = match &cfg.regions {
         RegionSource::File(p) => {
             let regions = read_region_file(p).map_err(|e| NodeError::Data(e.to_string()))?;

@@ -2,9 +2,9 @@
 //! attachments) and the collision objects reported on the topic, as the robot setup the
 //! planner's minimum-distance constraints and the node's trajectory checks use.
 //!
-//! The configured scene's static obstacles are not part of it: the regions already keep the
-//! robot clear of them (thesis 4.3.2: minimum-distance constraints are for what the regions
-//! don't know).
+//! The configured scene's static obstacles are part of it only with `scene_obstacles`: regions
+//! certified against them keep the robot clear (thesis 4.3.2: minimum-distance constraints are
+//! for what the regions don't know); regions built here are only probabilistically free.
 
 use super::config::NodeConfig;
 use super::objects::{ObjectChange, ObjectError, ObjectFrames, WorldObjects};
@@ -29,15 +29,18 @@ pub struct CollisionWorld {
     check_dt_s: f64,
 }
 
-/// Reads the configured scene file (attachments, frames, allowed collisions; its obstacles
-/// dropped).
-pub fn attachments_scene(path: Option<&Path>) -> Result<SceneFile, String> {
+/// Reads the configured scene file: attachments, frames and allowed collisions, and its
+/// obstacles only with `keep_obstacles` (regions that are not certified against them).
+pub fn node_scene(path: Option<&Path>, keep_obstacles: bool) -> Result<SceneFile, String> {
     let Some(path) = path else {
         return SceneFile::parse(r#"{"format": "gcs-planner/scene@1"}"#, "empty scene")
             .map_err(|e| e.to_string());
     };
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut scene = SceneFile::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())?;
+    if keep_obstacles {
+        return Ok(scene);
+    }
     let statics: HashSet<String> = scene.obstacles.drain(..).map(|o| o.name).collect();
     scene.allowed_collisions.retain(|[a, b]| !statics.contains(a) && !statics.contains(b));
     for a in &mut scene.attachments {
@@ -95,14 +98,14 @@ impl CollisionWorld {
         &self.frames.base
     }
 
-    /// The robot among the reported objects with their minimum distance; `None` without
-    /// objects (the regions alone then).
+    /// The robot among the reported objects (and the scene's obstacles, when kept) with
+    /// their minimum distance; `None` without any (the regions alone then).
     pub fn setup(&self) -> Result<Option<Arc<RobotSetup>>, String> {
-        if self.objects.is_empty() {
+        if self.objects.is_empty() && self.scene.obstacles.is_empty() {
             return Ok(None);
         }
         let mut scene = self.scene.clone();
-        scene.obstacles = self.objects.obstacles();
+        scene.obstacles.extend(self.objects.obstacles());
         let robot = RobotScene::new(self.model.clone(), &scene, &self.meshes).map_err(|e| e.to_string())?;
         Ok(Some(Arc::new(RobotSetup {
             scene: Arc::new(robot),
