@@ -12,6 +12,7 @@ pub mod objects;
 pub mod regions;
 pub mod replan;
 pub mod request;
+pub mod response;
 pub mod scene_msgs;
 pub mod state;
 pub mod world;

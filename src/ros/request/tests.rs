@@ -1,5 +1,6 @@
 use super::*;
 use crate::io::read_problem_file;
+use crate::ros::msgs::{Header, PlanTrajectoryResponse};
 use crate::trajopt::{check::check_trajectory, plan, PlannerSettings};
 
 /// A 2-D "robot" (two prismatic joints) in the bundled 2-D scene.
