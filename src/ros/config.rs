@@ -357,6 +357,15 @@ mod tests {
     }
 
     #[test]
+    fn the_own_regions_config_builds_regions_and_keeps_the_scene_obstacles() {
+        let c = read_config(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/config/iiwa_own_regions.yaml")))
+            .expect("config");
+        assert!(matches!(&c.regions, RegionSource::Build(p) if p.exists()), "{:?}", c.regions);
+        assert!(c.obstacles.scene_obstacles);
+        assert!(c.scene_file.as_ref().is_some_and(|p| p.exists()));
+    }
+
+    #[test]
     fn bad_configs_name_the_key() {
         let dir = std::env::temp_dir().join(format!("gcs-config-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("dir");
