@@ -45,6 +45,8 @@ pub struct PathProgram<'m> {
     bounds: Vec<DerivativeBoundTerm>,
     continuity: Vec<ContinuityTerm>,
     distance: Vec<DistanceTerm>,
+    /// Samples added by [`Self::add_dense_distance_samples`] (or carried over), by segment.
+    dense_added: Vec<(super::layout::Layout, f64)>,
     model: Option<&'m dyn DistanceModel>,
     min_distance: f64,
     /// Task-space constraints of the robot, if any.
@@ -94,6 +96,7 @@ impl<'m> PathProgram<'m> {
             bounds: Vec::new(),
             continuity: Vec::new(),
             distance: Vec::new(),
+            dense_added: Vec::new(),
             model,
             min_distance: problem.min_distance,
             tasks: Vec::new(),
@@ -229,8 +232,15 @@ impl<'m> PathProgram<'m> {
             }
         }
         let count = added.len();
+        self.dense_added.extend(added.iter().map(|t| (t.seg, t.s)));
         self.distance.extend(added);
         count
+    }
+
+    /// Adds distance samples `(segment, s)` found by an earlier run on the same path.
+    pub fn add_distance_samples(&mut self, samples: &[(super::layout::Layout, f64)]) {
+        self.dense_added.extend_from_slice(samples);
+        self.distance.extend(samples.iter().map(|&(l, s)| DistanceTerm::new(l, s)));
     }
 
     /// Number of nonconvex terms: (bounds, continuity, distance samples).
@@ -426,6 +436,9 @@ pub struct Refined {
     pub status: String,
     /// Wall time, seconds.
     pub time_s: f64,
+    /// Distance samples added between the default ones (segment, s): a later run on the same
+    /// path starts with them instead of finding them again.
+    pub dense: Vec<(super::layout::Layout, f64)>,
 }
 
 /// Makes `x` feasible to solver precision: durations stretched by `1 + ε`, then the control
@@ -485,6 +498,7 @@ impl Refined {
             solves: 0,
             status: why.to_string(),
             time_s: 0.0,
+            dense: Vec::new(),
         }
     }
 }
@@ -529,6 +543,7 @@ pub fn refine_path(
     warm: &[Vec<f64>],
     settings: &RefineSettings,
     scp: &ScpSettings,
+    dense: &[(super::layout::Layout, f64)],
     abandon: &dyn Fn(f64, f64) -> bool,
 ) -> Refined {
     let (problem, tr, model) = (ctx.problem, ctx.tr, ctx.model);
@@ -543,6 +558,7 @@ pub fn refine_path(
         return r;
     }
     let mut prog = PathProgram::new(problem, tr, vertices, model);
+    prog.add_distance_samples(dense);
     let mut x0: Vec<f64> = warm.iter().flatten().copied().collect();
     let h_max =
         problem.subgraphs.iter().filter(|g| g.order > 0).map(|g| g.h_max).fold(f64::INFINITY, f64::min);
@@ -622,6 +638,7 @@ pub fn refine_path(
         solves,
         status,
         time_s: start.elapsed().as_secs_f64(),
+        dense: prog.dense_added.clone(),
     }
 }
 
@@ -655,7 +672,7 @@ pub fn refine_all(
         let mut s = settings.clone();
         s.time_limit_s = settings.time_limit_s - start.elapsed().as_secs_f64();
         let abandon = |objective: f64, violation: f64| violation <= 1e-2 && objective > best * (1.0 + margin);
-        refine_path(&ctx, paths[i].0, paths[i].1, &s, &settings.scp, &abandon)
+        refine_path(&ctx, paths[i].0, paths[i].1, &s, &settings.scp, &[], &abandon)
     };
     let run = |mut ids: Vec<usize>, out: &mut Vec<Option<Refined>>| {
         use rayon::prelude::*;
@@ -724,7 +741,8 @@ pub fn refine_all(
         if !enough {
             continue;
         }
-        let r = refine_path(&ctx, paths[i].0, &out[i].values, &s, tight, &|_, _| false);
+        // The samples the first run added between the default ones are kept, not found again.
+        let r = refine_path(&ctx, paths[i].0, &out[i].values, &s, tight, &out[i].dense, &|_, _| false);
         let prev = &out[i];
         let better = r.feasible && (!prev.feasible || r.objective <= prev.objective);
         if better || best.is_none() {
