@@ -117,7 +117,7 @@ fn a_goal_no_region_holds_gets_a_grown_region_and_is_planned() {
         .filter_map(|t| setup.clearance(traj.position(t).unwrap().as_slice()))
         .map(|d| d.distance)
         .fold(f64::INFINITY, f64::min);
-    assert!(clearance >= 0.95 * cfg.obstacles.min_distance_m, "clearance {clearance} ({report})");
+    assert!(clearance >= cfg.obstacles.min_distance_m, "clearance {clearance} ({report})");
     // The grown region was saved: the next start loads it.
     let (g, o) = Grower::load(build).expect("loaded");
     assert!(matches!(o, CacheOutcome::Loaded { .. }), "{o:?}");

@@ -136,8 +136,9 @@ fn a_fallen_bin_on_the_active_trajectory_is_replanned_around() {
     assert!(new.velocity(new.end_time()).unwrap().amax() < 1e-6);
     let after = min_clearance(&check, &new, 1e-3);
     eprintln!("clearance of the replanned trajectory at 1 ms samples: {after:.4} m (was {before:.4})");
-    // min_distance at the planner's samples and, within the watch's 5 % tolerance, between.
-    assert!(after >= cfg.obstacles.min_distance_m * WATCH_FRACTION, "clearance {after}");
+    // min_distance at 1 ms samples (planned to 5 % more at the rounding's samples).
+    assert!(after >= cfg.obstacles.min_distance_m, "clearance {after}");
+    assert!(WATCH_FRACTION < 1.0);
     let limits = state.limits.as_ref().unwrap();
     for t in new.sample_times(1e-3) {
         let (v, a) = (new.velocity(t).unwrap(), new.acceleration(t).unwrap());

@@ -204,7 +204,7 @@ pub fn check_clearance(problem: &Problem) -> Result<(), Rejection> {
         };
         return Err(reject(
             code,
-            format!("{what}: {a} is {:.4} m from {b}, closer than min_distance {d_min} m", d.distance),
+            format!("{what}: {a} is {:.4} m from {b}, closer than the {d_min:.4} m planned to", d.distance),
         ));
     }
     Ok(())

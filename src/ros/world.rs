@@ -14,6 +14,9 @@ use std::collections::HashSet;
 use std::path::Path;
 use std::sync::Arc;
 
+/// The minimum distance is planned to `PLAN_MARGIN · min_distance_m` at the samples.
+pub const PLAN_MARGIN: f64 = 1.05;
+
 /// The robot and the reported obstacles.
 #[derive(Debug, Clone)]
 pub struct CollisionWorld {
@@ -109,7 +112,9 @@ impl CollisionWorld {
         let robot = RobotScene::new(self.model.clone(), &scene, &self.meshes).map_err(|e| e.to_string())?;
         Ok(Some(Arc::new(RobotSetup {
             scene: Arc::new(robot),
-            min_distance: Some(self.min_distance_m),
+            // Planned to 5 % more at the samples, so that min_distance holds between them too
+            // (the dense samples alone leave dips of about 0.5 %).
+            min_distance: Some(self.min_distance_m * PLAN_MARGIN),
             self_collision: false,
             influence_m: self.influence_m,
             check_dt_s: self.check_dt_s,

@@ -161,8 +161,8 @@ def replan_cycle(client, clear, obj, label, first=False):
     if first:
         check_moving(traj, R.AS, label + " (replanned)")
     d = clear.of(traj)
-    check(label + ": the replanned trajectory clears the bin by min_distance at 1 ms samples (5 % tolerance)",
-          d >= 0.95 * MIN_DISTANCE, "%.4f m" % d)
+    check(label + ": the replanned trajectory clears the bin by min_distance at 1 ms samples",
+          d >= MIN_DISTANCE, "%.4f m" % d)
     return latency
 
 
