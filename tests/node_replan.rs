@@ -138,7 +138,8 @@ fn a_fallen_bin_on_the_active_trajectory_is_replanned_around() {
     eprintln!("clearance of the replanned trajectory at 1 ms samples: {after:.4} m (was {before:.4})");
     // min_distance at 1 ms samples (planned to 5 % more at the rounding's samples).
     assert!(after >= cfg.obstacles.min_distance_m, "clearance {after}");
-    assert!(WATCH_FRACTION < 1.0);
+    // ... so the watch (blocked below WATCH_FRACTION of it) leaves it alone.
+    assert!(after >= cfg.obstacles.min_distance_m * WATCH_FRACTION);
     let limits = state.limits.as_ref().unwrap();
     for t in new.sample_times(1e-3) {
         let (v, a) = (new.velocity(t).unwrap(), new.acceleration(t).unwrap());
