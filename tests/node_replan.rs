@@ -202,3 +202,23 @@ fn a_replan_that_cannot_succeed_leaves_the_plan_blocked_and_says_why() {
     let w = watch(&plan, state.setup.as_ref(), &ctx, &off, None, Instant::now());
     assert!(matches!(&w, Watch::Blocked(_, why) if why.contains("off")), "{w:?}");
 }
+
+#[test]
+fn objects_that_arrive_before_the_robot_description_are_applied_when_it_comes() {
+    let cfg = read_config(&here("config/iiwa.yaml")).expect("bundled config");
+    let RegionSource::File(file) = &cfg.regions else { panic!("the bundled config names a region file") };
+    let regions = read_region_file(file).expect("regions");
+    let mut state = State::new(regions, node_scene(cfg.scene_file.as_deref(), false).expect("scene file"));
+    state.apply_object(&bin(operation::ADD, BIN_XYZ));
+    let mut bad = bin(operation::ADD, BIN_XYZ);
+    bad.id = "bad".into();
+    bad.pose.position.x = f64::NAN;
+    state.apply_object(&bad);
+    assert_eq!((state.pending_objects.len(), state.updates), (2, (0, 0)));
+    let urdf = std::fs::read_to_string(here("urdf/iiwa14.urdf")).expect("urdf");
+    state.set_robot(&urdf, "test", &cfg);
+    // Applied in order once there is a model: the bin kept, the NaN one refused.
+    assert!(state.pending_objects.is_empty());
+    assert_eq!(state.updates, (1, 1), "{}", state.last_error);
+    assert_eq!(state.objects().map(|o| o.len()), Some(1));
+}

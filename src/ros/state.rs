@@ -17,6 +17,9 @@ use std::sync::Arc;
 use std::time::Instant;
 use tracing::{info, warn};
 
+/// Most collision objects kept while there is no collision model yet.
+pub const MAX_PENDING_OBJECTS: usize = 10_000;
+
 /// The node's state.
 pub struct State {
     /// The robot's joints, once a description was read.
@@ -37,6 +40,8 @@ pub struct State {
     pub changed_at: Option<Instant>,
     /// The latest obstacle update.
     pub last_update: Option<Instant>,
+    /// Collision objects received before there was a collision model, in order.
+    pub pending_objects: Vec<CollisionObject>,
     /// Versions of the objects (bumped by every applied update) and of `setup`.
     versions: (u64, u64),
     /// The trajectory being watched.
@@ -70,6 +75,7 @@ impl State {
             setup: None,
             changed_at: None,
             last_update: None,
+            pending_objects: Vec::new(),
             versions: (0, 0),
             active: None,
             watching: false,
@@ -101,6 +107,7 @@ impl State {
             "last_error": self.last_error,
             "collision_model": self.world.is_some(),
             "obstacles": self.world.as_ref().map_or(0, |w| w.objects.len()),
+            "obstacle_updates_waiting": self.pending_objects.len(),
             "obstacle_updates": self.updates.0,
             "obstacle_updates_refused": self.updates.1,
             "checks": self.checks,
@@ -144,6 +151,9 @@ impl State {
                 info!(base_frame = w.base_frame(), "collision model ready");
                 self.world = Some(w);
                 self.mark_changed();
+                for m in std::mem::take(&mut self.pending_objects) {
+                    self.apply_object(&m);
+                }
             }
             Err(e) => {
                 self.last_error =
@@ -163,9 +173,19 @@ impl State {
     /// Applies a collision object update (logged; refused updates change nothing).
     pub fn apply_object(&mut self, msg: &CollisionObject) {
         let Some(world) = &mut self.world else {
-            self.updates.1 += 1;
-            self.last_error = format!("collision object `{}`: refused, no collision model yet", msg.id);
-            warn!("{}", self.last_error);
+            // Kept in order until the robot description gives a collision model to check them
+            // against (a planning scene is often published before the robot is up).
+            if self.pending_objects.len() >= MAX_PENDING_OBJECTS {
+                self.updates.1 += 1;
+                self.last_error = format!(
+                    "collision object `{}`: refused, no collision model yet and {MAX_PENDING_OBJECTS} updates waiting",
+                    msg.id
+                );
+                warn!("{}", self.last_error);
+            } else {
+                info!(id = msg.id.as_str(), "collision object kept until the robot description arrives");
+                self.pending_objects.push(msg.clone());
+            }
             return;
         };
         match world.apply(msg) {
