@@ -7,7 +7,7 @@
 
 use gcs_planner::robot::{MeshResolver, RobotModel, RobotScene, SceneFile};
 use gcs_planner::ros::config::{read_config, NodeConfig, RegionSource};
-use gcs_planner::ros::jobs::{plan_problem, watch, PlanContext, Watch, WATCH_FRACTION};
+use gcs_planner::ros::jobs::{plan_problem, watch, PlanContext, Watch};
 use gcs_planner::ros::msgs::{error_codes, Header, JointGoal, JointState, PlanTrajectoryRequest};
 use gcs_planner::ros::regions::read_region_file;
 use gcs_planner::ros::scene_msgs::{operation, primitive, CollisionObject, Point, Pose, SolidPrimitive};
@@ -138,8 +138,6 @@ fn a_fallen_bin_on_the_active_trajectory_is_replanned_around() {
     eprintln!("clearance of the replanned trajectory at 1 ms samples: {after:.4} m (was {before:.4})");
     // min_distance at 1 ms samples (planned to 5 % more at the rounding's samples).
     assert!(after >= cfg.obstacles.min_distance_m, "clearance {after}");
-    // ... so the watch (blocked below WATCH_FRACTION of it) leaves it alone.
-    assert!(after >= cfg.obstacles.min_distance_m * WATCH_FRACTION);
     let limits = state.limits.as_ref().unwrap();
     for t in new.sample_times(1e-3) {
         let (v, a) = (new.velocity(t).unwrap(), new.acceleration(t).unwrap());

@@ -11,6 +11,7 @@ use super::request::{
     check_clearance, point_goals, problem_for_request_from, response_for_result, start_configuration,
     start_velocity, PlannerDefaults,
 };
+use super::response::error_response;
 use crate::robot::RobotSetup;
 use crate::trajopt::{plan, PlannerSettings, Problem, Trajectory};
 use nalgebra::DVector;
@@ -40,14 +41,7 @@ pub fn build_problem(
     latest: Option<&JointState>,
     setup: Option<&Arc<RobotSetup>>,
 ) -> Result<Problem, Box<PlanTrajectoryResponse>> {
-    let fail = |code: i32, message: String| {
-        Box::new(PlanTrajectoryResponse {
-            request_id: req.request_id.clone(),
-            error_code: code,
-            message,
-            ..Default::default()
-        })
-    };
+    let fail = |code: i32, message: String| Box::new(error_response(req, code, message));
     let limits = &ctx.limits;
     let q0 = start_configuration(req, latest, limits).map_err(|r| fail(r.code, r.message))?;
     let v0 = start_velocity(req, latest, limits).map_err(|r| fail(r.code, r.message))?;
@@ -160,24 +154,11 @@ pub fn watch(
         };
         Watch::Blocked(c.clone(), note)
     };
-    let limits = &ctx.limits;
-    let q0 = match start_configuration(&req, None, limits) {
-        Ok(q) => q,
-        Err(r) => return fail(r.message),
+    // The replan's request names its start: `latest` is not used.
+    let problem = match build_problem(&req, ctx, None, Some(setup)) {
+        Ok(p) => p,
+        Err(r) => return fail(format!("no replan: {}", r.message)),
     };
-    let v0 = match start_velocity(&req, None, limits) {
-        Ok(v) => v,
-        Err(r) => return fail(r.message),
-    };
-    let mut problem =
-        match problem_for_request_from(&req, &q0, v0.as_ref(), limits, &ctx.regions.regions, &ctx.defaults) {
-            Ok(p) => p,
-            Err(r) => return fail(r.message),
-        };
-    problem.robot = Some(setup.clone());
-    if let Err(r) = check_clearance(&problem) {
-        return fail(format!("no replan: {}", r.message));
-    }
     let planned = plan_problem(&req, &problem, ctx, Header::default());
     if planned.trajectory.is_none() {
         return fail(format!("replan failed: {}", planned.response.message));

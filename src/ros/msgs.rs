@@ -12,13 +12,15 @@ pub trait Interface {
     const NAME: &'static str;
 }
 
+/// `interface!(Type, "pkg/msg/Name")` implements [`Interface`] (also for `scene_msgs`).
 macro_rules! interface {
     ($t:ty, $name:literal) => {
-        impl Interface for $t {
+        impl $crate::ros::msgs::Interface for $t {
             const NAME: &'static str = $name;
         }
     };
 }
+pub(super) use interface;
 
 /// `builtin_interfaces/msg/Time`: seconds and nanoseconds since the epoch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

@@ -10,14 +10,15 @@ use super::grower::Grower;
 use super::jobs::{build_problem, outside_points, plan_problem, watch, PlanContext, Planned, Watch};
 use super::msgs::*;
 use super::regions::read_region_file;
+use super::response::error_response;
 use super::scene_msgs::*;
 use super::state::State;
 use super::world::node_scene;
 use futures::stream::{FuturesUnordered, StreamExt};
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
-    Context, Message, MessageTypeName, Name, NodeName, NodeOptions, QosProfile, RmwRequestId, ServiceMapping,
-    ServiceTypeName,
+    Context, Message, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile, RmwRequestId,
+    ServiceMapping, ServiceTypeName, Subscription,
 };
 use std::time::Instant;
 use thiserror::Error;
@@ -63,6 +64,17 @@ fn abs_name(full: &str) -> Result<Name, NodeError> {
     Name::parse(full).map_err(|e| NodeError::Ros(format!("topic name `{full}`: {e:?}")))
 }
 
+/// A subscription to the absolute topic `name` of ROS type `(package, Type)`.
+fn subscribe<M: 'static>(
+    node: &mut Node,
+    name: &str,
+    (package, ty): (&str, &str),
+    qos: &QosProfile,
+) -> Result<Subscription<M>, NodeError> {
+    let topic = node.create_topic(&abs_name(name)?, MessageTypeName::new(package, ty), qos).map_err(ros)?;
+    node.create_subscription::<M>(&topic, Some(qos.clone())).map_err(ros)
+}
+
 /// Runs the node until Ctrl-C.
 pub fn run_node(cfg: &NodeConfig) -> Result<(), NodeError> {
     let attachments =
@@ -103,8 +115,8 @@ enum Done {
         /// The regions after growing some for the request.
         regions: Option<std::sync::Arc<super::regions::RegionSet>>,
     },
-    /// A watch of plan `plan_id` started at `started` (the update it answers at `update`).
-    Watch { plan_id: u64, watch: Box<Watch>, started: Instant, update: Option<Instant> },
+    /// A watch of plan `plan_id` (answering the obstacle update at `update`).
+    Watch { plan_id: u64, watch: Box<Watch>, update: Option<Instant> },
 }
 
 async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
@@ -114,24 +126,12 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
         .map_err(ros)?;
     tokio::task::spawn_local(node.spinner().map_err(ros)?.spin());
     let latched = reliable(1, Durability::TransientLocal);
-    let desc_topic = node
-        .create_topic(
-            &abs_name(&cfg.robot_description_topic)?,
-            MessageTypeName::new("std_msgs", "String"),
-            &latched,
-        )
-        .map_err(ros)?;
-    let desc_sub = node.create_subscription::<StringMsg>(&desc_topic, Some(latched.clone())).map_err(ros)?;
+    let desc_sub: Subscription<StringMsg> =
+        subscribe(&mut node, &cfg.robot_description_topic, ("std_msgs", "String"), &latched)?;
     let js_qos =
         QosProfile::subscription_default().reliability_best_effort().history(History::KeepLast { depth: 10 });
-    let js_topic = node
-        .create_topic(
-            &abs_name(&cfg.joint_states_topic)?,
-            MessageTypeName::new("sensor_msgs", "JointState"),
-            &js_qos,
-        )
-        .map_err(ros)?;
-    let js_sub = node.create_subscription::<JointState>(&js_topic, Some(js_qos)).map_err(ros)?;
+    let js_sub: Subscription<JointState> =
+        subscribe(&mut node, &cfg.joint_states_topic, ("sensor_msgs", "JointState"), &js_qos)?;
     let private = |base: &str| Name::new(&format!("/{}", cfg.node_name), base).map_err(ros);
     let traj_topic = node
         .create_topic(
@@ -169,15 +169,12 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
     };
     publish_status(&state);
 
-    let obj_qos = reliable(100, Durability::Volatile);
-    let obj_topic = node
-        .create_topic(
-            &abs_name(&cfg.collision_object_topic)?,
-            MessageTypeName::new("moveit_msgs", "CollisionObject"),
-            &obj_qos,
-        )
-        .map_err(ros)?;
-    let obj_sub = node.create_subscription::<CollisionObject>(&obj_topic, Some(obj_qos)).map_err(ros)?;
+    let obj_sub: Subscription<CollisionObject> = subscribe(
+        &mut node,
+        &cfg.collision_object_topic,
+        ("moveit_msgs", "CollisionObject"),
+        &reliable(100, Durability::Volatile),
+    )?;
 
     let mut desc_stream = std::pin::pin!(desc_sub.async_stream());
     let mut js_stream = std::pin::pin!(js_sub.async_stream());
@@ -278,9 +275,9 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                             warn!("response not sent: {e:?}");
                         }
                     }
-                    Done::Watch { plan_id, watch, started, update } => {
+                    Done::Watch { plan_id, watch, update } => {
                         state.watching = false;
-                        handle_watch(&mut state, plan_id, *watch, started, update, &publish_traj);
+                        handle_watch(&mut state, plan_id, *watch, update, &publish_traj);
                     }
                 }
                 publish_status(&state);
@@ -293,9 +290,8 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                         let (setup, settings, latest) = (state.setup.clone(), cfg.obstacles.clone(), state.latest.clone());
                         let update = state.last_update;
                         let job = tokio::task::spawn_blocking(move || {
-                            let started = Instant::now();
-                            let w = watch(&plan, setup.as_ref(), &ctx, &settings, latest.as_ref(), started);
-                            Done::Watch { plan_id: plan.id, watch: Box::new(w), started, update }
+                            let w = watch(&plan, setup.as_ref(), &ctx, &settings, latest.as_ref(), Instant::now());
+                            Done::Watch { plan_id: plan.id, watch: Box::new(w), update }
                         });
                         pending.push(job);
                     }
@@ -327,12 +323,7 @@ fn grow_and_plan(
         Err(_) => Err("the region grower failed earlier".into()),
     });
     let fail = |message: String| Planned {
-        response: PlanTrajectoryResponse {
-            request_id: req.request_id.clone(),
-            error_code: error_codes::START_STATE_INVALID,
-            message,
-            ..Default::default()
-        },
+        response: error_response(&req, error_codes::START_STATE_INVALID, message),
         trajectory: None,
     };
     let (planned, regions) = match grown {
@@ -359,7 +350,6 @@ fn handle_watch(
     state: &mut State,
     plan_id: u64,
     w: Watch,
-    started: Instant,
     update: Option<Instant>,
     publish: &impl Fn(JointTrajectory),
 ) {
@@ -405,7 +395,6 @@ fn handle_watch(
                 planned.response.planning_time,
                 if late > 0.0 { format!(", {late:.3} s after its start (late)") } else { String::new() }
             ));
-            let _ = started;
         }
     }
 }

@@ -66,6 +66,16 @@ pub fn bezier_trajectory(
     BezierTrajectory { header, joint_names: names.to_vec(), segments }
 }
 
+/// The answer to `req` when it is not planned: `code` (one of [`codes`]) and why.
+pub fn error_response(req: &PlanTrajectoryRequest, code: i32, message: String) -> PlanTrajectoryResponse {
+    PlanTrajectoryResponse {
+        request_id: req.request_id.clone(),
+        error_code: code,
+        message,
+        ..Default::default()
+    }
+}
+
 /// The response to `req` for `result` (planned from `problem`).
 pub fn response_for_result(
     req: &PlanTrajectoryRequest,

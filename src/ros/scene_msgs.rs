@@ -5,16 +5,8 @@
 //! `moveit_msgs/CollisionObject` (MoveIt 2, `ros2` branch). `tests/ros_msgs.rs` checks them
 //! against the definitions in `tests/data/ros_interfaces/`.
 
-use super::msgs::{Header, Interface};
+use super::msgs::{interface, Header};
 use serde::{Deserialize, Serialize};
-
-macro_rules! interface {
-    ($t:ty, $name:literal) => {
-        impl Interface for $t {
-            const NAME: &'static str = $name;
-        }
-    };
-}
 
 /// `geometry_msgs/msg/Point` (m).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]

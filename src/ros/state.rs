@@ -9,6 +9,7 @@ use super::msgs::{error_codes, JointState, PlanTrajectoryRequest, PlanTrajectory
 use super::objects::WorldObjects;
 use super::regions::RegionSet;
 use super::replan::ActivePlan;
+use super::response::error_response;
 use super::scene_msgs::CollisionObject;
 use super::world::CollisionWorld;
 use crate::robot::{RobotSetup, SceneFile};
@@ -252,12 +253,11 @@ impl State {
         cfg: &NodeConfig,
     ) -> Result<Problem, Box<PlanTrajectoryResponse>> {
         let Some(ctx) = self.context(cfg) else {
-            return Err(Box::new(PlanTrajectoryResponse {
-                request_id: req.request_id.clone(),
-                error_code: error_codes::FAILURE,
-                message: "no robot description yet".into(),
-                ..Default::default()
-            }));
+            return Err(Box::new(error_response(
+                req,
+                error_codes::FAILURE,
+                "no robot description yet".into(),
+            )));
         };
         build_problem(req, &ctx, self.latest.as_ref(), self.setup.as_ref())
     }
