@@ -30,7 +30,10 @@ pub struct ConicSettings {
     /// (default 1e-10; Clarabel's own 1e-13 cost 25-30 % more time with no change in the
     /// results on the benchmarks).
     pub refinement_tol: f64,
-    /// Iterative refinement steps per KKT solve at most (default 10).
+    /// Iterative refinement steps per KKT solve at most (default 10); 0 turns refinement off.
+    /// Off, each interior-point iteration is about 30 % cheaper (one residual product and one
+    /// triangular solve less per KKT solve); a solve that then fails or hits the iteration
+    /// limit is repeated once with 10 steps.
     pub refinement_max_iter: u32,
 }
 
@@ -192,6 +195,25 @@ impl ConicProgram {
 
     /// Solves the program with Clarabel (direct LDLᵀ by qdldl).
     pub fn solve(&self, settings: &ConicSettings) -> ConicSolution {
+        let first = self.solve_once(settings);
+        let retry = settings.refinement_max_iter == 0
+            && (first.status == ConicStatus::Failed
+                || (first.status == ConicStatus::Limit && first.raw_status != "MaxTime"));
+        if !retry {
+            return first;
+        }
+        tracing::debug!(
+            status = first.raw_status.as_str(),
+            "conic solve without refinement failed; again with it"
+        );
+        let mut again = self.solve_once(&ConicSettings { refinement_max_iter: 10, ..settings.clone() });
+        again.solve_time_s += first.solve_time_s;
+        again.assembly_time_s += first.assembly_time_s;
+        again.iterations += first.iterations;
+        again
+    }
+
+    fn solve_once(&self, settings: &ConicSettings) -> ConicSolution {
         let t0 = Instant::now();
         let n = self.n_vars;
         let m = self.k.len();
@@ -232,6 +254,7 @@ impl ConicProgram {
             .presolve_enable(true)
             .direct_solve_method("qdldl".to_string())
             .max_threads(1)
+            .iterative_refinement_enable(settings.refinement_max_iter > 0)
             .iterative_refinement_max_iter(settings.refinement_max_iter)
             .iterative_refinement_reltol(settings.refinement_tol)
             .iterative_refinement_abstol(settings.refinement_tol)
@@ -338,6 +361,23 @@ mod tests {
         let s = p.solve(&ConicSettings::default());
         assert!(s.is_solved());
         assert!((s.objective - 4.0).abs() < 1e-5, "{}", s.objective);
+    }
+
+    #[test]
+    fn refinement_off_reaches_the_same_optimum() {
+        // min t s.t. t ≥ ‖(x − 3, y − 4)‖, x + y ≤ 1, solved with and without refinement.
+        let mut p = ConicProgram::new();
+        let v = p.add_vars(3);
+        p.add_le(&[(v, 1.0), (v + 1, 1.0)], 1.0);
+        p.add_soc(&[(&[(v + 2, 1.0)], 0.0), (&[(v, 1.0)], -3.0), (&[(v + 1, 1.0)], -4.0)]);
+        p.add_linear_cost(v + 2, 1.0);
+        let on = p.solve(&ConicSettings::default());
+        let off = p.solve(&ConicSettings { refinement_max_iter: 0, ..ConicSettings::default() });
+        assert!(on.is_solved() && off.is_solved(), "{} {}", on.raw_status, off.raw_status);
+        // Distance from (3, 4) to the half-plane x + y ≤ 1 is 6/√2.
+        let exact = 6.0 / 2f64.sqrt();
+        assert!((on.objective - exact).abs() < 1e-6 && (off.objective - exact).abs() < 1e-6);
+        assert!((off.x[0] - 0.0).abs() < 1e-5 && (off.x[1] - 1.0).abs() < 1e-5, "{:?}", off.x);
     }
 
     #[test]

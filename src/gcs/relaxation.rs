@@ -38,7 +38,8 @@ pub struct RelaxationSettings {
     /// large polytope are then constrained through the vertex's aggregate only; on the iiwa
     /// tour this makes the relaxation 3× faster with the same rounded paths and a looser bound).
     pub copy_rows_max: usize,
-    /// Solver settings (default tolerances 1e-6: flows need no more).
+    /// Solver settings (default tolerances 1e-6: flows need no more; no iterative refinement,
+    /// which made the benchmarks' relaxations 30 % faster with the same flows).
     pub conic: ConicSettings,
 }
 
@@ -53,6 +54,7 @@ impl Default for RelaxationSettings {
                 tol_gap_abs: 1e-6,
                 tol_gap_rel: 1e-6,
                 tol_feas: 1e-6,
+                refinement_max_iter: 0,
                 ..ConicSettings::default()
             },
         }

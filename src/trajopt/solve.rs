@@ -21,18 +21,38 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 /// Settings of the convex pipeline.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PlannerSettings {
     /// The transcription into a graph.
     pub transcription: TranscriptionSettings,
     /// The relaxation.
     pub relaxation: RelaxationSettings,
-    /// The restrictions of rounded paths.
+    /// The restrictions of rounded paths (default: Clarabel's tolerances of
+    /// [`ConicSettings::default`] without iterative refinement, 30 % faster on the benchmarks
+    /// with the same costs).
     pub restriction: ConicSettings,
+    /// The restrictions of rounded paths when they warm-start the nonlinear refinement
+    /// (default [`ConicSettings::default`], with iterative refinement: the SCP's local optimum
+    /// follows the warm start's last digits, and on `uav_ngcs` the refined start was both
+    /// cheaper and faster to refine; restrictions are under 3 % of a nonlinear plan's time).
+    pub restriction_for_nonlinear: ConicSettings,
     /// Rounding; `max_rounded_paths`, `max_rounding_trials` and `seed` are taken from the problem.
     pub rounding: RoundingSettings,
     /// The nonlinear refinement of rounded paths (when the problem asks for it).
     pub nonlinear: RefineSettings,
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        Self {
+            transcription: TranscriptionSettings::default(),
+            relaxation: RelaxationSettings::default(),
+            restriction: ConicSettings { refinement_max_iter: 0, ..ConicSettings::default() },
+            restriction_for_nonlinear: ConicSettings::default(),
+            rounding: RoundingSettings::default(),
+            nonlinear: RefineSettings::default(),
+        }
+    }
 }
 
 /// Regions of the non-point segments of a vertex path.
@@ -314,7 +334,11 @@ fn plan_whole(
     let restrictions: Vec<Restriction> = paths
         .par_iter()
         .map(|p| {
-            let mut rs = settings.restriction.clone();
+            let mut rs = if problem.solver.nonlinear {
+                settings.restriction_for_nonlinear.clone()
+            } else {
+                settings.restriction.clone()
+            };
             rs.time_limit_s = rs.time_limit_s.min(remaining(end));
             solve_restriction(g, p, &rs)
         })
