@@ -108,3 +108,31 @@ fn local_search_improves_the_rounded_path_on_7d_boxes() {
     assert!(r.check.expect("check").passed);
     assert!(r.candidates.iter().any(|c| c.status.contains("local search")));
 }
+
+#[test]
+fn the_guessed_path_changes_nothing_but_the_work() {
+    // Beside the relaxation a guessed path's restriction is solved; when the rounding draws
+    // that path it is reused. Candidates, costs and the trajectory must be those without it.
+    for name in ["2d_gcs", "uav_gcs"] {
+        let Some(path) = shared(&format!("{name}.json")) else { continue };
+        let problem = read_problem_file(&path).expect("benchmark parses");
+        let on = plan(&problem, &PlannerSettings::default());
+        let off = plan(&problem, &PlannerSettings { speculate: false, ..PlannerSettings::default() });
+        if rayon::current_num_threads() > 1 {
+            assert!(on.stats.guess_reused, "{name}: the guess is one of the rounded paths");
+        }
+        assert!(!off.stats.guess_reused);
+        assert_eq!(on.status, PlanStatus::Solved, "{name}: {:?}", on.error);
+        assert_eq!(on.path, off.path, "{name}");
+        assert_eq!(on.cost, off.cost, "{name}");
+        let cands = |r: &gcs_planner::trajopt::PlanResult| {
+            r.candidates.iter().map(|c| (c.path.clone(), c.cost)).collect::<Vec<_>>()
+        };
+        assert_eq!(cands(&on), cands(&off), "{name}");
+        let (a, b) = (on.trajectory.expect("trajectory"), off.trajectory.expect("trajectory"));
+        for (x, y) in a.segments.iter().zip(&b.segments) {
+            assert_eq!(x.curve.control_points, y.curve.control_points, "{name}");
+            assert_eq!(x.duration, y.duration, "{name}");
+        }
+    }
+}

@@ -38,8 +38,10 @@ pub struct RelaxationSettings {
     /// large polytope are then constrained through the vertex's aggregate only; on the iiwa
     /// tour this makes the relaxation 3× faster with the same rounded paths and a looser bound).
     pub copy_rows_max: usize,
-    /// Solver settings (default tolerances 1e-6: flows need no more; no iterative refinement,
-    /// which made the benchmarks' relaxations 30 % faster with the same flows).
+    /// Solver settings (default tolerances 1e-5: flows need no more, and every benchmark
+    /// rounds to the same paths as at 1e-6 in 5-15 % fewer iterations, `uav_minsnap` in 26
+    /// instead of 75; no iterative refinement, which made the relaxations 30 % faster with
+    /// the same flows).
     pub conic: ConicSettings,
 }
 
@@ -51,9 +53,9 @@ impl Default for RelaxationSettings {
             two_cycle_cuts: false,
             copy_rows_max: 32,
             conic: ConicSettings {
-                tol_gap_abs: 1e-6,
-                tol_gap_rel: 1e-6,
-                tol_feas: 1e-6,
+                tol_gap_abs: 1e-5,
+                tol_gap_rel: 1e-5,
+                tol_feas: 1e-5,
                 refinement_max_iter: 0,
                 ..ConicSettings::default()
             },

@@ -101,8 +101,9 @@ pub fn round_paths_with_costs(
     first
 }
 
-/// Least-weight source–target path over the edges in `out_edges` (Dijkstra, weights ≥ 0).
-fn shortest_path(
+/// Least-weight source–target path over the edges in `out_edges` (Dijkstra, weights ≥ 0;
+/// an edge of infinite weight is never taken).
+pub fn shortest_path(
     graph: &Graph,
     out_edges: &[Vec<EdgeId>],
     source: VertexId,

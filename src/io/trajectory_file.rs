@@ -60,6 +60,7 @@ fn stats_json(s: &GraphStats) -> Value {
         "relaxation_build_s": s.relaxation_build_s,
         "restriction_solver_s": s.restriction_solver_s,
         "rounding_draw_s": s.rounding_draw_s,
+        "guess_reused": s.guess_reused,
         "scp_iterations": s.scp_iterations,
     })
 }

@@ -19,6 +19,7 @@ pub mod decompose;
 pub mod layout;
 pub mod refine;
 pub mod solve;
+mod speculate;
 pub mod task_terms;
 pub mod transcribe;
 pub mod wraparound;

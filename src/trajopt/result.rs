@@ -88,6 +88,9 @@ pub struct GraphStats {
     pub rounding_draw_s: f64,
     /// SCP iterations (convex solves) over all refined candidates.
     pub scp_iterations: usize,
+    /// Whether the restriction of the path guessed beside the relaxation was one of the
+    /// rounded paths, and so was not solved again.
+    pub guess_reused: bool,
 }
 
 /// The result of planning.

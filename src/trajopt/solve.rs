@@ -6,6 +6,7 @@ use super::decompose::{series_stages, Stage};
 use super::problem::{Problem, RelaxationKind};
 use super::refine::{refine_all, RefineSettings};
 use super::result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
+use super::speculate::guess_path;
 use super::trajectory::{Segment, Trajectory};
 use super::transcribe::{
     transcribe_with, IntersectionCache, Transcription, TranscriptionSettings, VertexKind,
@@ -27,9 +28,10 @@ pub struct PlannerSettings {
     pub transcription: TranscriptionSettings,
     /// The relaxation.
     pub relaxation: RelaxationSettings,
-    /// The restrictions of rounded paths (default: Clarabel's tolerances of
-    /// [`ConicSettings::default`] without iterative refinement, 30 % faster on the benchmarks
-    /// with the same costs).
+    /// The restrictions of rounded paths (default: [`ConicSettings::default`] without
+    /// iterative refinement, 30 % faster on the benchmarks with the same costs; tolerances
+    /// 1e-6 would save another 10 %, but leave the optimum's flat directions unsettled: a
+    /// straight `2d_gcs` segment then bows by 1.1e-4 m instead of 5e-5).
     pub restriction: ConicSettings,
     /// The restrictions of rounded paths when they warm-start the nonlinear refinement
     /// (default [`ConicSettings::default`], with iterative refinement: the SCP's local optimum
@@ -40,6 +42,10 @@ pub struct PlannerSettings {
     pub rounding: RoundingSettings,
     /// The nonlinear refinement of rounded paths (when the problem asks for it).
     pub nonlinear: RefineSettings,
+    /// Solve the restriction of a path guessed from the regions' centers beside the
+    /// relaxation, when there is more than one thread, and reuse it if the rounding draws
+    /// that path (default true; results are the same either way).
+    pub speculate: bool,
 }
 
 impl Default for PlannerSettings {
@@ -51,6 +57,7 @@ impl Default for PlannerSettings {
             restriction_for_nonlinear: ConicSettings::default(),
             rounding: RoundingSettings::default(),
             nonlinear: RefineSettings::default(),
+            speculate: true,
         }
     }
 }
@@ -150,6 +157,7 @@ fn combine(stages: &[Stage], results: Vec<PlanResult>) -> PlanResult {
         out.stats.relaxation_build_s += r.stats.relaxation_build_s;
         out.stats.restriction_solver_s += r.stats.restriction_solver_s;
         out.stats.rounding_draw_s += r.stats.rounding_draw_s;
+        out.stats.guess_reused |= r.stats.guess_reused;
         for c in &r.candidates {
             let mut c = c.clone();
             c.path = map(s, &c.path);
@@ -268,7 +276,24 @@ fn plan_whole(
     let t1 = Instant::now();
     let mut relax_settings = settings.relaxation.clone();
     relax_settings.conic.time_limit_s = relax_settings.conic.time_limit_s.min(remaining(end));
-    let relax = solve_relaxation(g, tr.source, tr.target, &active, &relax_settings);
+    let restriction_settings = || {
+        let mut rs = if problem.solver.nonlinear {
+            settings.restriction_for_nonlinear.clone()
+        } else {
+            settings.restriction.clone()
+        };
+        rs.time_limit_s = rs.time_limit_s.min(remaining(end));
+        rs
+    };
+    // With a spare core, the restriction of a guessed path is solved beside the relaxation.
+    let speculate = settings.speculate && rayon::current_num_threads() > 1;
+    let (relax, guessed) = rayon::join(
+        || solve_relaxation(g, tr.source, tr.target, &active, &relax_settings),
+        || {
+            let p = speculate.then(|| guess_path(problem, &tr, &active)).flatten()?;
+            Some(solve_restriction(g, &p, &restriction_settings()))
+        },
+    );
     timing.relaxation = t1.elapsed().as_secs_f64();
     (stats.conic_vars, stats.conic_rows, stats.conic_socs) = relax.size;
     stats.relaxation_iterations = relax.solution.iterations;
@@ -331,16 +356,12 @@ fn plan_whole(
             .take(wanted)
             .collect();
     stats.rounding_draw_s = t_draw.elapsed().as_secs_f64();
+    stats.guess_reused = guessed.as_ref().is_some_and(|r| paths.contains(&r.edges));
     let restrictions: Vec<Restriction> = paths
         .par_iter()
-        .map(|p| {
-            let mut rs = if problem.solver.nonlinear {
-                settings.restriction_for_nonlinear.clone()
-            } else {
-                settings.restriction.clone()
-            };
-            rs.time_limit_s = rs.time_limit_s.min(remaining(end));
-            solve_restriction(g, p, &rs)
+        .map(|p| match &guessed {
+            Some(r) if &r.edges == p => r.clone(),
+            _ => solve_restriction(g, p, &restriction_settings()),
         })
         .collect();
     timing.rounding = t2.elapsed().as_secs_f64();

@@ -204,14 +204,16 @@ def run(client, node, args, clear):
     r, pub = tour_plan(client, "tour")
     check("tour: SUCCESS", r.error_code == T.SUCCESS, "%d %s" % (r.error_code, r.message))
     check("tour: published", pub is not None)
-    d0 = clear.of(r.trajectory)
-    check("the bin blocks the tour planned without it (the test means something)", d0 < MIN_DISTANCE, "%.4f m" % d0)
 
-    # Add: a replan that clears the bin.
+    # Add: a replan that clears the bin. The bin is sent at once: the tour reaches it 2.5 s
+    # after its start, and the replan starts from the state latency_s (1 s) after receipt,
+    # so slow checks before the ADD (on a loaded machine) could let the tour pass the bin.
     latencies = []
     lat = replan_cycle(client, clear, box("fallen_bin", BIN_XYZ), "ADD fallen bin", first=True)
     if lat is not None:
         latencies.append(lat)
+    d0 = clear.of(r.trajectory)
+    check("the bin blocks the tour planned without it (the test means something)", d0 < MIN_DISTANCE, "%.4f m" % d0)
     # More cycles for the latency median: remove, plan the tour again, add.
     for k in range(1, args.replans):
         client.publish_collision_object(box("fallen_bin", BIN_XYZ, op=T.REMOVE))
