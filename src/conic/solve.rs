@@ -90,6 +90,9 @@ pub struct ConicSolution {
     pub solve_time_s: f64,
     /// Time spent assembling CSC matrices, in seconds.
     pub assembly_time_s: f64,
+    /// True when the result is not a clean first solve: reduced accuracy (`AlmostSolved`),
+    /// or solved only on the repeat with iterative refinement.
+    pub troubled: bool,
 }
 
 impl ConicSolution {
@@ -207,6 +210,7 @@ impl ConicProgram {
             "conic solve without refinement failed; again with it"
         );
         let mut again = self.solve_once(&ConicSettings { refinement_max_iter: 10, ..settings.clone() });
+        again.troubled = true;
         again.solve_time_s += first.solve_time_s;
         again.assembly_time_s += first.assembly_time_s;
         again.iterations += first.iterations;
@@ -226,6 +230,7 @@ impl ConicProgram {
             iterations: 0,
             solve_time_s: 0.0,
             assembly_time_s: assembly,
+            troubled: true,
         };
         if let Err(e) = self.check_finite() {
             return fail(format!("non-finite data: {e}"), 0.0);
@@ -286,6 +291,7 @@ impl ConicProgram {
             iterations: sol.iterations,
             solve_time_s: sol.solve_time,
             assembly_time_s: assembly,
+            troubled: sol.status != SolverStatus::Solved,
         }
     }
 
@@ -311,6 +317,7 @@ impl ConicProgram {
             iterations: 0,
             solve_time_s: 0.0,
             assembly_time_s: assembly,
+            troubled: false,
         }
     }
 }

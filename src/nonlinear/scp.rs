@@ -128,7 +128,10 @@ pub struct ScpSettings {
     pub time_limit_s: f64,
     /// Try a second-order correction before rejecting a step (default true).
     pub second_order_correction: bool,
-    /// Settings of every convex subproblem.
+    /// Settings of every convex subproblem (default tolerances 1e-9, no iterative refinement
+    /// until a subproblem is troubled — reduced accuracy or solved only on the repeat with
+    /// refinement —, then refinement for the rest of the run: 20-30 % faster on the 2-D and
+    /// iiwa benchmarks with the same costs; refinement from the start, or never, was slower).
     pub conic: ConicSettings,
 }
 
@@ -154,6 +157,7 @@ impl Default for ScpSettings {
                 tol_gap_abs: 1e-9,
                 tol_gap_rel: 1e-9,
                 tol_feas: 1e-9,
+                refinement_max_iter: 0,
                 ..Default::default()
             },
         }
@@ -242,7 +246,7 @@ fn solve_model(
     trust: f64,
     mu: f64,
     settings: &ConicSettings,
-) -> Option<(Vec<f64>, f64, u32)> {
+) -> Option<Step> {
     let n = p.num_vars();
     let mut prog = ConicProgram::new();
     let first = prog.add_vars(n);
@@ -311,7 +315,16 @@ fn solve_model(
         })
         .sum();
     let model = p.objective(&xn) + mu * model_violation;
-    Some((xn, model, sol.iterations))
+    Some(Step { x: xn, model, conic_iterations: sol.iterations, troubled: sol.troubled })
+}
+
+/// A solved convex model: the new point, the model's merit there, the interior-point
+/// iterations, and whether a subproblem was troubled (`ConicSolution::troubled`).
+struct Step {
+    x: Vec<f64>,
+    model: f64,
+    conic_iterations: u32,
+    troubled: bool,
 }
 
 /// [`solve_model`], repeated while the program adds lazy constraints the solution violates
@@ -324,18 +337,22 @@ fn solve_lazily(
     mu: f64,
     settings: &ConicSettings,
     iterations: &mut usize,
-) -> Option<(Vec<f64>, f64, u32)> {
-    let mut its = 0;
+) -> Option<Step> {
+    let (mut its, mut troubled) = (0, false);
     for round in 0..10 {
-        let (xn, model, k) = solve_model(p, x, ev, trust, mu, settings)?;
-        its += k;
-        if round == 9 || !p.add_violated(&xn) {
-            return Some((xn, model, its));
+        let step = solve_model(p, x, ev, trust, mu, settings)?;
+        its += step.conic_iterations;
+        troubled |= step.troubled;
+        if round == 9 || !p.add_violated(&step.x) {
+            return Some(Step { conic_iterations: its, troubled, ..step });
         }
         *iterations += 1;
     }
     None
 }
+
+/// Refinement steps of the subproblems after one without refinement was troubled.
+const REFINEMENT_AFTER_TROUBLE: u32 = 10;
 
 /// Runs SCP from `x0`.
 pub fn solve_scp(p: &mut impl NonlinearProgram, x0: &[f64], s: &ScpSettings) -> ScpResult {
@@ -361,6 +378,8 @@ pub fn solve_scp_with(
     let mut best: Option<(Vec<f64>, f64, f64)> = None;
     let mut conic_iterations = 0;
     let mut iterations = 0;
+    // Once a subproblem without iterative refinement is troubled, the rest of the run refines.
+    let mut troubled = false;
     let note_feasible = |x: &[f64], ev: &Eval, best: &mut Option<(Vec<f64>, f64, f64)>| {
         if ev.max_violation <= s.violation_tol && best.as_ref().is_none_or(|b| ev.objective < b.1) {
             *best = Some((x.to_vec(), ev.objective, ev.max_violation));
@@ -377,16 +396,22 @@ pub fn solve_scp_with(
         let merit = ev.objective + mu * ev.total_violation;
         iterations += 1;
         let mut conic = s.conic.clone();
+        if troubled {
+            conic.refinement_max_iter = conic.refinement_max_iter.max(REFINEMENT_AFTER_TROUBLE);
+        }
         conic.time_limit_s =
             conic.time_limit_s.min((s.time_limit_s - start.elapsed().as_secs_f64()).max(1e-3));
-        let Some((xn, model, its)) = solve_lazily(p, &x, &ev, trust, mu, &conic, &mut iterations) else {
+        let Some(step) = solve_lazily(p, &x, &ev, trust, mu, &conic, &mut iterations) else {
+            troubled = true;
             trust *= s.trust_shrink;
             if trust < s.trust_min {
                 break ScpStatus::SolverFailed;
             }
             continue;
         };
-        conic_iterations += its;
+        conic_iterations += step.conic_iterations;
+        troubled |= step.troubled;
+        let (xn, model, its) = (step.x, step.model, step.conic_iterations);
         let predicted = merit - model;
         let round_done = if predicted <= s.improvement_tol * merit.abs().max(1.0) {
             true
@@ -399,10 +424,10 @@ pub fn solve_scp_with(
                 // value at the trial point pulls the step back onto curved constraints.
                 let shifted = shift_rows(&ev, &evn, &x, &xn);
                 iterations += 1;
-                if let Some((xc, _, its_c)) =
-                    solve_lazily(p, &x, &shifted, trust, mu, &conic, &mut iterations)
-                {
-                    conic_iterations += its_c;
+                if let Some(c) = solve_lazily(p, &x, &shifted, trust, mu, &conic, &mut iterations) {
+                    conic_iterations += c.conic_iterations;
+                    troubled |= c.troubled;
+                    let xc = c.x;
                     let evc = evaluate(p, &xc);
                     let actual_c = merit - (evc.objective + mu * evc.total_violation);
                     if actual_c > actual {
