@@ -386,11 +386,17 @@ pub struct RefineSettings {
     /// benchmarks the convex costs of the rounded paths spread by 10-180 % and the best
     /// refined path came from a convex cost at most 17 % above the best (uav_ngcs).
     pub candidate_cost_ratio: f64,
-    /// A candidate's SCP stops once it is nearly feasible (violation ≤ 1e-2) with an objective
-    /// more than this fraction above the best candidate of the earlier waves ([`WAVE`];
-    /// default 0.02; infinity: never). Candidates run best convex cost first, so the likely
-    /// winners come first; nearly feasible iterates cost less than the point they lead to.
+    /// A candidate's SCP stops once it is nearly feasible (violation ≤ `abandon_violation`)
+    /// with an objective more than this fraction above the best candidate of the earlier waves
+    /// ([`WAVE`]; default 0.02; infinity: never). Candidates run best convex cost first, so the
+    /// likely winners come first; nearly feasible iterates cost less than the point they lead
+    /// to (a violated bound or continuity row lets the trajectory be faster).
     pub abandon_margin: f64,
+    /// Largest (scaled) violation at which a candidate may be abandoned (default 0.1: on
+    /// `2d_ngcs` the losing candidates hover at 0.02-0.08 with objectives 6-15 % above the best
+    /// for 10 iterations; 0.1 instead of 0.01 halved its time, 0.26 → 0.13 s, and cut
+    /// `2d_multi` 0.106 → 0.074 s with every benchmark's cost unchanged).
+    pub abandon_violation: f64,
 }
 
 impl Default for RefineSettings {
@@ -413,6 +419,7 @@ impl Default for RefineSettings {
             time_limit_s: f64::INFINITY,
             candidate_cost_ratio: 1.25,
             abandon_margin: 0.02,
+            abandon_violation: 0.1,
         }
     }
 }
@@ -671,7 +678,8 @@ pub fn refine_all(
     let refine = |i: usize, best: f64| {
         let mut s = settings.clone();
         s.time_limit_s = settings.time_limit_s - start.elapsed().as_secs_f64();
-        let abandon = |objective: f64, violation: f64| violation <= 1e-2 && objective > best * (1.0 + margin);
+        let near = settings.abandon_violation;
+        let abandon = |objective: f64, violation: f64| violation <= near && objective > best * (1.0 + margin);
         refine_path(&ctx, paths[i].0, paths[i].1, &s, &settings.scp, &[], &abandon)
     };
     let run = |mut ids: Vec<usize>, out: &mut Vec<Option<Refined>>| {
