@@ -90,8 +90,9 @@ pub struct ConicSolution {
     pub solve_time_s: f64,
     /// Time spent assembling CSC matrices, in seconds.
     pub assembly_time_s: f64,
-    /// True when the result is not a clean first solve: reduced accuracy (`AlmostSolved`),
-    /// or solved only on the repeat with iterative refinement.
+    /// True when the result is not a clean first solve: any Clarabel status but `Solved`
+    /// (reduced accuracy, a certificate, a limit, failure), or a result of the repeat with
+    /// iterative refinement.
     pub troubled: bool,
 }
 
@@ -385,6 +386,25 @@ mod tests {
         let exact = 6.0 / 2f64.sqrt();
         assert!((on.objective - exact).abs() < 1e-6 && (off.objective - exact).abs() < 1e-6);
         assert!((off.x[0] - 0.0).abs() < 1e-5 && (off.x[1] - 1.0).abs() < 1e-5, "{:?}", off.x);
+    }
+
+    #[test]
+    fn a_limited_solve_without_refinement_is_repeated_with_it() {
+        // Two interior-point iterations are not enough: the solve without refinement stops at
+        // the limit, is repeated once with refinement (stopping there too), and says so.
+        let mut p = ConicProgram::new();
+        let v = p.add_vars(3);
+        p.add_le(&[(v, 1.0), (v + 1, 1.0)], 1.0);
+        p.add_soc(&[(&[(v + 2, 1.0)], 0.0), (&[(v, 1.0)], -3.0), (&[(v + 1, 1.0)], -4.0)]);
+        p.add_linear_cost(v + 2, 1.0);
+        let limited = ConicSettings { max_iter: 2, ..ConicSettings::default() };
+        let on = p.solve(&limited);
+        let off = p.solve(&ConicSettings { refinement_max_iter: 0, ..limited });
+        assert_eq!(on.status, ConicStatus::Limit);
+        assert_eq!(off.status, ConicStatus::Limit);
+        assert!(on.troubled && off.troubled);
+        assert_eq!(on.iterations, 2, "with refinement: one solve");
+        assert_eq!(off.iterations, 4, "without: the solve and its repeat");
     }
 
     #[test]
