@@ -89,6 +89,11 @@ pub trait NonlinearProgram {
     /// Re-chooses the row scaling at `x` (called at the start and whenever the penalty
     /// changes, never between a model and its trial point).
     fn rescale(&mut self, _x: &[f64]) {}
+    /// Variables and their scales for the proximal term of the tail (see
+    /// `ScpSettings::tail_proximal`); the default has none.
+    fn proximal_scales(&self, _x: &[f64]) -> Vec<(usize, f64)> {
+        Vec::new()
+    }
 }
 
 /// SCP settings. The defaults suit trajectory problems whose rows are scaled to relative
@@ -128,6 +133,12 @@ pub struct ScpSettings {
     pub time_limit_s: f64,
     /// Try a second-order correction before rejecting a step (default true).
     pub second_order_correction: bool,
+    /// Weight of a proximal term `w·|f(x₀)|·Σ((x − x̄)/scale)²` on the variables of
+    /// [`NonlinearProgram::proximal_scales`], added to the models once the objective has
+    /// settled with the violation below 1e-2 (default 0: none). Without it the models are
+    /// flat along the settled objective and each step wanders there, so the last violation of
+    /// curved equalities shrinks only linearly.
+    pub tail_proximal: f64,
     /// Settings of every convex subproblem (default tolerances 1e-9, no iterative refinement
     /// until a subproblem is troubled — reduced accuracy or solved only on the repeat with
     /// refinement —, then refinement for the rest of the run: 20-30 % faster on the 2-D and
@@ -153,6 +164,7 @@ impl Default for ScpSettings {
             penalty_max: 1e8,
             time_limit_s: f64::INFINITY,
             second_order_correction: true,
+            tail_proximal: 0.0,
             conic: ConicSettings {
                 tol_gap_abs: 1e-9,
                 tol_gap_rel: 1e-9,
@@ -239,14 +251,16 @@ fn shift_rows(at: &Eval, trial: &Eval, x: &[f64], xt: &[f64]) -> Eval {
 }
 
 /// Solves the convex model at `x̄`; returns the new point and the model's merit there.
-fn solve_model(
-    p: &impl NonlinearProgram,
-    x: &[f64],
-    ev: &Eval,
+/// How a convex model is built and solved: trust size, penalty μ, proximal weight, solver.
+struct ModelParams<'a> {
     trust: f64,
     mu: f64,
-    settings: &ConicSettings,
-) -> Option<Step> {
+    prox: f64,
+    settings: &'a ConicSettings,
+}
+
+fn solve_model(p: &impl NonlinearProgram, x: &[f64], ev: &Eval, m: &ModelParams) -> Option<Step> {
+    let ModelParams { trust, mu, prox, settings } = *m;
     let n = p.num_vars();
     let mut prog = ConicProgram::new();
     let first = prog.add_vars(n);
@@ -279,6 +293,15 @@ fn solve_model(
     }
     for (j, r) in p.trust_radii(x) {
         prog.add_bounds(first + j, x[j] - trust * r, x[j] + trust * r);
+    }
+    if prox > 0.0 {
+        // prox·((x − x̄)/scale)²: ½·P = prox/scale², q = −2·prox·x̄/scale².
+        for (j, sc) in p.proximal_scales(x) {
+            let w = prox / (sc * sc);
+            prog.add_quadratic_cost(first + j, first + j, 2.0 * w);
+            prog.add_linear_cost(first + j, -2.0 * w * x[j]);
+            prog.add_objective_offset(w * x[j] * x[j]);
+        }
     }
     let mut sol = prog.solve(settings);
     if matches!(sol.status, ConicStatus::Failed | ConicStatus::Limit) && sol.raw_status != "MaxTime" {
@@ -333,14 +356,12 @@ fn solve_lazily(
     p: &mut impl NonlinearProgram,
     x: &[f64],
     ev: &Eval,
-    trust: f64,
-    mu: f64,
-    settings: &ConicSettings,
+    m: &ModelParams,
     iterations: &mut usize,
 ) -> Option<Step> {
     let (mut its, mut troubled) = (0, false);
     for round in 0..10 {
-        let step = solve_model(p, x, ev, trust, mu, settings)?;
+        let step = solve_model(p, x, ev, m)?;
         its += step.conic_iterations;
         troubled |= step.troubled;
         if round == 9 || !p.add_violated(&step.x) {
@@ -350,6 +371,10 @@ fn solve_lazily(
     }
     None
 }
+
+/// Largest (scaled) violation at which a settled objective starts the tail
+/// (`ScpSettings::tail_proximal`).
+const TAIL_BELOW: f64 = 1e-2;
 
 /// Refinement steps of the subproblems after one without refinement was troubled.
 const REFINEMENT_AFTER_TROUBLE: u32 = 10;
@@ -380,6 +405,7 @@ pub fn solve_scp_with(
     let mut iterations = 0;
     // Once a subproblem without iterative refinement is troubled, the rest of the run refines.
     let mut troubled = false;
+    let mut tail = false;
     let note_feasible = |x: &[f64], ev: &Eval, best: &mut Option<(Vec<f64>, f64, f64)>| {
         if ev.max_violation <= s.violation_tol && best.as_ref().is_none_or(|b| ev.objective < b.1) {
             *best = Some((x.to_vec(), ev.objective, ev.max_violation));
@@ -394,6 +420,7 @@ pub fn solve_scp_with(
             break ScpStatus::TimeLimit;
         }
         let merit = ev.objective + mu * ev.total_violation;
+        let prox = if tail { s.tail_proximal * scale } else { 0.0 };
         iterations += 1;
         let mut conic = s.conic.clone();
         if troubled {
@@ -401,7 +428,8 @@ pub fn solve_scp_with(
         }
         conic.time_limit_s =
             conic.time_limit_s.min((s.time_limit_s - start.elapsed().as_secs_f64()).max(1e-3));
-        let Some(step) = solve_lazily(p, &x, &ev, trust, mu, &conic, &mut iterations) else {
+        let params = ModelParams { trust, mu, prox, settings: &conic };
+        let Some(step) = solve_lazily(p, &x, &ev, &params, &mut iterations) else {
             troubled = true;
             trust *= s.trust_shrink;
             if trust < s.trust_min {
@@ -424,7 +452,7 @@ pub fn solve_scp_with(
                 // value at the trial point pulls the step back onto curved constraints.
                 let shifted = shift_rows(&ev, &evn, &x, &xn);
                 iterations += 1;
-                if let Some(c) = solve_lazily(p, &x, &shifted, trust, mu, &conic, &mut iterations) {
+                if let Some(c) = solve_lazily(p, &x, &shifted, &params, &mut iterations) {
                     conic_iterations += c.conic_iterations;
                     troubled |= c.troubled;
                     let xc = c.x;
@@ -461,9 +489,9 @@ pub fn solve_scp_with(
                 }
                 // Feasible and the objective has settled: done (the penalty's share of the
                 // predicted decrease is only the last bit of violation).
-                if ev.max_violation <= s.violation_tol
-                    && change <= s.improvement_tol * ev.objective.abs().max(1.0)
-                {
+                let settled = change <= s.improvement_tol * ev.objective.abs().max(1.0);
+                tail |= settled && ev.max_violation <= TAIL_BELOW;
+                if ev.max_violation <= s.violation_tol && settled {
                     p.rescale(&x);
                     ev = evaluate(p, &x);
                     if ev.max_violation <= s.violation_tol {
@@ -546,6 +574,41 @@ mod tests {
         assert!((r.x[0] - opt).abs() < 1e-3 && (r.x[1] - opt).abs() < 1e-3, "{:?}", r.x);
         let f_opt = 2.0 * (2.0 - opt).powi(2);
         assert!((r.objective - f_opt).abs() < 1e-6, "{} vs {f_opt}", r.objective);
+        assert!(r.violation <= 1e-7);
+    }
+
+    /// The circle problem with a proximal term in the tail: the same optimum.
+    struct ProxCircle;
+
+    impl NonlinearProgram for ProxCircle {
+        fn num_vars(&self) -> usize {
+            2
+        }
+        fn emit_convex(&self, prog: &mut ConicProgram, first: Var) {
+            Circle.emit_convex(prog, first)
+        }
+        fn objective(&self, x: &[f64]) -> f64 {
+            Circle.objective(x)
+        }
+        fn linearize(&self, x: &[f64], rows: &mut Vec<LinearizedRow>) {
+            Circle.linearize(x, rows)
+        }
+        fn trust_radii(&self, x: &[f64]) -> Vec<(usize, f64)> {
+            Circle.trust_radii(x)
+        }
+        fn proximal_scales(&self, _x: &[f64]) -> Vec<(usize, f64)> {
+            vec![(0, 1.0), (1, 1.0)]
+        }
+    }
+
+    #[test]
+    fn a_tail_proximal_term_keeps_the_optimum() {
+        let s = ScpSettings { tail_proximal: 0.1, ..ScpSettings::default() };
+        let r = solve_scp(&mut ProxCircle, &[-1.0, 0.3], &s);
+        assert_eq!(r.status, ScpStatus::Converged, "{r:?}");
+        let opt = std::f64::consts::FRAC_1_SQRT_2;
+        assert!((r.x[0] - opt).abs() < 1e-3 && (r.x[1] - opt).abs() < 1e-3, "{:?}", r.x);
+        assert!((r.objective - 2.0 * (2.0 - opt).powi(2)).abs() < 1e-6, "{}", r.objective);
         assert!(r.violation <= 1e-7);
     }
 

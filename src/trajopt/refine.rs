@@ -357,6 +357,12 @@ impl NonlinearProgram for PathProgram<'_> {
         self.bounds.iter_mut().for_each(|t| t.rescale(x));
         self.continuity.iter_mut().for_each(|t| t.rescale(x));
     }
+
+    /// The control points, at the spans of their coordinates (a proximal term on the
+    /// durations as well made `uav_ngcs` take 73 instead of 55 convex solves).
+    fn proximal_scales(&self, _x: &[f64]) -> Vec<(usize, f64)> {
+        self.points.iter().map(|&(i, j)| (i, self.span[j])).collect()
+    }
 }
 
 /// Settings of the nonlinear refinement: every candidate is refined with `scp` (loose
@@ -367,7 +373,9 @@ pub struct RefineSettings {
     /// The SCP solver for every candidate (default: [`ScpSettings`] with violation and
     /// improvement tolerances 1e-4 and 25 iterations: the polish step makes the result
     /// exact, the best candidate is tightened afterwards; on the benchmarks 25 instead of
-    /// 80 iterations changed no cost by more than 3e-4 relative and halved the time).
+    /// 80 iterations changed no cost by more than 3e-4 relative and halved the time; a tail
+    /// proximal weight of 0.1: `2d_ngcs` 43 → 32 convex solves, the other benchmarks' counts
+    /// within ±1 and their costs within 3e-5 relative; the tightening inherits it).
     pub scp: ScpSettings,
     /// SCP on the best candidate (default: violation and improvement tolerances 1e-6, 120
     /// iterations; None: skip).
@@ -405,6 +413,7 @@ impl Default for RefineSettings {
             violation_tol: 1e-4,
             improvement_tol: 1e-4,
             max_iterations: 25,
+            tail_proximal: 0.1,
             ..ScpSettings::default()
         };
         let t = 1e-8;
