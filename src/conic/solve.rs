@@ -371,14 +371,20 @@ mod tests {
         assert!((s.objective - 4.0).abs() < 1e-5, "{}", s.objective);
     }
 
-    #[test]
-    fn refinement_off_reaches_the_same_optimum() {
-        // min t s.t. t ≥ ‖(x − 3, y − 4)‖, x + y ≤ 1, solved with and without refinement.
+    /// min t s.t. t ≥ ‖(x − 3, y − 4)‖, x + y ≤ 1: optimum 6/√2 at (0, 1).
+    fn distance_to_half_plane() -> ConicProgram {
         let mut p = ConicProgram::new();
         let v = p.add_vars(3);
         p.add_le(&[(v, 1.0), (v + 1, 1.0)], 1.0);
         p.add_soc(&[(&[(v + 2, 1.0)], 0.0), (&[(v, 1.0)], -3.0), (&[(v + 1, 1.0)], -4.0)]);
         p.add_linear_cost(v + 2, 1.0);
+        p
+    }
+
+    #[test]
+    fn refinement_off_reaches_the_same_optimum() {
+        // Solved with and without refinement.
+        let p = distance_to_half_plane();
         let on = p.solve(&ConicSettings::default());
         let off = p.solve(&ConicSettings { refinement_max_iter: 0, ..ConicSettings::default() });
         assert!(on.is_solved() && off.is_solved(), "{} {}", on.raw_status, off.raw_status);
@@ -392,11 +398,7 @@ mod tests {
     fn a_limited_solve_without_refinement_is_repeated_with_it() {
         // Two interior-point iterations are not enough: the solve without refinement stops at
         // the limit, is repeated once with refinement (stopping there too), and says so.
-        let mut p = ConicProgram::new();
-        let v = p.add_vars(3);
-        p.add_le(&[(v, 1.0), (v + 1, 1.0)], 1.0);
-        p.add_soc(&[(&[(v + 2, 1.0)], 0.0), (&[(v, 1.0)], -3.0), (&[(v + 1, 1.0)], -4.0)]);
-        p.add_linear_cost(v + 2, 1.0);
+        let p = distance_to_half_plane();
         let limited = ConicSettings { max_iter: 2, ..ConicSettings::default() };
         let on = p.solve(&limited);
         let off = p.solve(&ConicSettings { refinement_max_iter: 0, ..limited });

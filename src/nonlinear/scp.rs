@@ -577,39 +577,39 @@ mod tests {
         assert!(r.violation <= 1e-7);
     }
 
-    /// The circle problem with a proximal term in the tail: the same optimum.
-    struct ProxCircle;
+    /// min x over [−10, 10], no nonconvex rows: flat but for its slope, like a settled tail.
+    struct Slope;
 
-    impl NonlinearProgram for ProxCircle {
+    impl NonlinearProgram for Slope {
         fn num_vars(&self) -> usize {
-            2
+            1
         }
         fn emit_convex(&self, prog: &mut ConicProgram, first: Var) {
-            Circle.emit_convex(prog, first)
+            prog.add_linear_cost(first, 1.0);
+            prog.add_bounds(first, -10.0, 10.0);
         }
         fn objective(&self, x: &[f64]) -> f64 {
-            Circle.objective(x)
+            x[0]
         }
-        fn linearize(&self, x: &[f64], rows: &mut Vec<LinearizedRow>) {
-            Circle.linearize(x, rows)
-        }
-        fn trust_radii(&self, x: &[f64]) -> Vec<(usize, f64)> {
-            Circle.trust_radii(x)
+        fn linearize(&self, _x: &[f64], _rows: &mut Vec<LinearizedRow>) {}
+        fn trust_radii(&self, _x: &[f64]) -> Vec<(usize, f64)> {
+            Vec::new()
         }
         fn proximal_scales(&self, _x: &[f64]) -> Vec<(usize, f64)> {
-            vec![(0, 1.0), (1, 1.0)]
+            vec![(0, 2.0)]
         }
     }
 
     #[test]
-    fn a_tail_proximal_term_keeps_the_optimum() {
-        let s = ScpSettings { tail_proximal: 0.1, ..ScpSettings::default() };
-        let r = solve_scp(&mut ProxCircle, &[-1.0, 0.3], &s);
-        assert_eq!(r.status, ScpStatus::Converged, "{r:?}");
-        let opt = std::f64::consts::FRAC_1_SQRT_2;
-        assert!((r.x[0] - opt).abs() < 1e-3 && (r.x[1] - opt).abs() < 1e-3, "{:?}", r.x);
-        assert!((r.objective - 2.0 * (2.0 - opt).powi(2)).abs() < 1e-6, "{}", r.objective);
-        assert!(r.violation <= 1e-7);
+    fn the_proximal_term_pulls_the_model_toward_the_iterate() {
+        // min x + ρ·((x − x̄)/2)² has its minimum at x̄ − 2/ρ; without the term, at the bound.
+        let (x, conic) = ([3.0], ScpSettings::default().conic);
+        let ev = evaluate(&Slope, &x);
+        let model = |prox| ModelParams { trust: 1.0, mu: 1.0, prox, settings: &conic };
+        let with = solve_model(&Slope, &x, &ev, &model(0.5)).expect("solved");
+        assert!((with.x[0] - (3.0 - 4.0)).abs() < 1e-6, "{:?}", with.x);
+        let without = solve_model(&Slope, &x, &ev, &model(0.0)).expect("solved");
+        assert!((without.x[0] + 10.0).abs() < 1e-6, "{:?}", without.x);
     }
 
     /// min −x s.t. x³ ≤ 8 with x ≥ 0 from far outside: the penalty must grow to reach x = 2.
