@@ -185,8 +185,8 @@ fn the_bundled_ngcs_example_solves_without_the_shared_data() {
 
 #[test]
 fn refinement_results_do_not_depend_on_thread_timing() {
-    // Candidates are abandoned only against earlier waves, so repeated runs, here with other
-    // work competing for the threads, give the same trajectory.
+    // Candidates are abandoned only against the lead candidates, never abandoned themselves,
+    // so repeated runs, here with other work competing for the threads, give the same result.
     let Some(problem) = shared("2d_multi.json") else { return };
     let busy = std::thread::spawn(|| {
         let t = std::time::Instant::now();
@@ -203,6 +203,30 @@ fn refinement_results_do_not_depend_on_thread_timing() {
     assert_eq!(a.path, b.path);
     let status = |r: &PlanResult| r.candidates.iter().map(|c| (c.cost, c.status.clone())).collect::<Vec<_>>();
     assert_eq!(status(&a), status(&b));
+}
+
+#[test]
+fn neither_speculation_nor_the_thread_count_changes_the_refinement() {
+    // The guessed path is refined beside the relaxation and leads the abandonment; without a
+    // spare core (or with speculation off) it is refined with the others instead. On 2d_ngcs
+    // the guess is the runner-up and three candidates are abandoned; on 2d_multi the guess
+    // is not the winner either.
+    for name in ["2d_ngcs.json", "2d_multi.json"] {
+        let Some(problem) = shared(name) else { continue };
+        let on = plan(&problem, &PlannerSettings::default());
+        let off = plan(&problem, &PlannerSettings { speculate: false, ..PlannerSettings::default() });
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
+        let single = pool.install(|| plan(&problem, &PlannerSettings::default()));
+        assert_eq!(on.status, PlanStatus::Solved, "{name}: {:?}", on.error);
+        let status =
+            |r: &PlanResult| r.candidates.iter().map(|c| (c.cost, c.status.clone())).collect::<Vec<_>>();
+        assert!(status(&on).iter().any(|c| c.1.starts_with("abandoned")), "{name}: {:?}", status(&on));
+        for other in [&off, &single] {
+            assert_eq!(on.cost, other.cost, "{name}");
+            assert_eq!(on.path, other.path, "{name}");
+            assert_eq!(status(&on), status(other), "{name}");
+        }
+    }
 }
 
 #[test]

@@ -275,6 +275,14 @@ impl ConicProgram {
         };
         solver.solve();
         let sol = &solver.solution;
+        tracing::trace!(
+            n,
+            m,
+            iterations = sol.iterations,
+            solve_s = sol.solve_time,
+            assembly_s = assembly,
+            "conic solve"
+        );
         let status = match sol.status {
             SolverStatus::Solved => ConicStatus::Solved,
             SolverStatus::AlmostSolved if settings.accept_almost_solved => ConicStatus::Solved,

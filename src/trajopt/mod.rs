@@ -13,6 +13,7 @@ pub use problem::{
 };
 pub use result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
 pub use trajectory::{Segment, Trajectory};
+pub mod candidates;
 pub mod constraints;
 pub mod costs;
 pub mod decompose;

@@ -398,10 +398,10 @@ pub struct RefineSettings {
     /// refined path came from a convex cost at most 17 % above the best (uav_ngcs).
     pub candidate_cost_ratio: f64,
     /// A candidate's SCP stops once it is nearly feasible (violation ≤ `abandon_violation`)
-    /// with an objective more than this fraction above the best candidate of the earlier waves
-    /// ([`WAVE`]; default 0.02; infinity: never). Candidates run best convex cost first, so the
-    /// likely winners come first; nearly feasible iterates cost less than the point they lead
-    /// to (a violated bound or continuity row lets the trajectory be faster).
+    /// with an objective more than this fraction above the best lead candidate (see
+    /// [`candidates`](super::candidates); default 0.02; infinity: never): the guessed path or
+    /// the cheapest by convex cost, likely winners; nearly feasible iterates cost less than
+    /// the point they lead to (a violated bound or continuity row lets the trajectory be faster).
     pub abandon_margin: f64,
     /// Largest (scaled) violation at which a candidate may be abandoned (default 0.1: on
     /// `2d_ngcs` the losing candidates hover at 0.02-0.08 with objectives 6-15 % above the best
@@ -507,7 +507,7 @@ fn polish(
 /// Largest violation at `x` of a nonconvex row (scaled) or a lazy region row (absolute).
 impl Refined {
     /// A candidate that was not refined.
-    fn skipped(why: &str) -> Self {
+    pub(crate) fn skipped(why: &str) -> Self {
         Refined {
             feasible: false,
             finished: true,
@@ -541,8 +541,22 @@ fn violations(prog: &mut PathProgram, x: &[f64]) -> (f64, f64) {
 /// longer `tighten` run.
 pub const NEARLY_FEASIBLE: f64 = 1e-3;
 
-/// Candidates refined together; later waves may be abandoned against earlier ones' costs.
-pub const WAVE: usize = 2;
+/// The distance model of a problem's minimum-distance rows: its robot's when the robot has a
+/// `min_distance`, else the point obstacles in `obstacles` (made by [`point_obstacles`]).
+pub fn distance_model<'a>(
+    problem: &'a Problem,
+    obstacles: &'a Option<PointObstacles>,
+) -> Option<&'a dyn DistanceModel> {
+    match &problem.robot {
+        Some(r) if r.min_distance.is_some() => Some(r.as_ref() as &dyn DistanceModel),
+        _ => obstacles.as_ref().map(|m| m as &dyn DistanceModel),
+    }
+}
+
+/// The problem's obstacles as a point-robot distance model (none without obstacles).
+pub fn point_obstacles(problem: &Problem) -> Option<PointObstacles> {
+    (!problem.obstacles.is_empty()).then(|| PointObstacles::new(&problem.obstacles))
+}
 
 /// What every refinement of one problem shares: the problem, its graph, the distance model.
 #[derive(Clone, Copy)]
@@ -659,120 +673,4 @@ pub fn refine_path(
         time_s: start.elapsed().as_secs_f64(),
         dense: prog.dense_added.clone(),
     }
-}
-
-/// Refines the solved paths `paths` (vertices and warm-start values, convex restriction costs
-/// `costs`) in parallel, cheapest convex cost first: those within
-/// `settings.candidate_cost_ratio` of the cheapest, the others only if none of those gives a
-/// feasible trajectory; then the best feasible one again with `settings.tighten`.
-pub fn refine_all(
-    problem: &Problem,
-    tr: &Transcription,
-    paths: &[(&[VertexId], &[Vec<f64>])],
-    costs: &[f64],
-    settings: &RefineSettings,
-) -> Vec<Refined> {
-    let best_convex = costs.iter().copied().fold(f64::INFINITY, f64::min);
-    let cutoff = best_convex + (settings.candidate_cost_ratio - 1.0) * best_convex.abs();
-    let start = std::time::Instant::now();
-    let obstacles = (!problem.obstacles.is_empty()).then(|| PointObstacles::new(&problem.obstacles));
-    let model = match &problem.robot {
-        Some(r) if r.min_distance.is_some() => Some(r.as_ref() as &dyn DistanceModel),
-        _ => obstacles.as_ref().map(|m| m as &dyn DistanceModel),
-    };
-    let ctx = RefineContext { problem, tr, model };
-    // One deadline for all candidates: later ones get what is left of the budget. Workers
-    // take candidates in order of convex cost and share the best refined cost.
-    // Candidates run in waves of `WAVE`, cheapest convex cost first; a candidate may be
-    // abandoned against the best cost of the *earlier* waves only, so the result does not
-    // depend on thread timing (nor on the number of threads).
-    let margin = settings.abandon_margin;
-    let refine = |i: usize, best: f64| {
-        let mut s = settings.clone();
-        s.time_limit_s = settings.time_limit_s - start.elapsed().as_secs_f64();
-        let near = settings.abandon_violation;
-        let abandon = |objective: f64, violation: f64| violation <= near && objective > best * (1.0 + margin);
-        refine_path(&ctx, paths[i].0, paths[i].1, &s, &settings.scp, &[], &abandon)
-    };
-    let run = |mut ids: Vec<usize>, out: &mut Vec<Option<Refined>>| {
-        use rayon::prelude::*;
-        ids.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]).then(a.cmp(&b)));
-        for wave in ids.chunks(WAVE) {
-            let best = out
-                .iter()
-                .flatten()
-                .filter(|r| r.feasible)
-                .map(|r| r.objective)
-                .fold(f64::INFINITY, f64::min);
-            let done: Vec<Refined> = wave.par_iter().map(|&i| refine(i, best)).collect();
-            for (&i, r) in wave.iter().zip(done) {
-                out[i] = Some(r);
-            }
-        }
-    };
-    let mut out: Vec<Option<Refined>> = vec![None; paths.len()];
-    run((0..paths.len()).filter(|&i| costs[i] <= cutoff).collect(), &mut out);
-    // None of the first tier feasible: refine the rest too.
-    if !out.iter().flatten().any(|r| r.feasible) {
-        run((0..paths.len()).filter(|&i| costs[i] > cutoff).collect(), &mut out);
-    }
-    let ratio = settings.candidate_cost_ratio;
-    let mut out: Vec<Refined> = out
-        .into_iter()
-        .enumerate()
-        .map(|(i, r)| {
-            r.unwrap_or_else(|| {
-                Refined::skipped(&format!(
-                    "not refined (convex cost {:.4} above {ratio:.2} × the best, {best_convex:.4})",
-                    costs[i]
-                ))
-            })
-        })
-        .collect();
-    let Some(tight) = &settings.tighten else { return out };
-    // The final, longer `tighten` run goes to: a nearly feasible candidate cheaper than every
-    // feasible one (task-space and distance rows can stop just short of the tolerance), then
-    // the best feasible one; with none feasible, to the least violating one (minimum-distance
-    // rows can need more iterations than the loose budget).
-    let usable = |r: &Refined| r.finished && r.violation.is_finite() && !r.values.is_empty();
-    let min_by = |keep: &dyn Fn(&Refined) -> bool, key: fn(&Refined) -> f64| {
-        (0..out.len()).filter(|&i| keep(&out[i])).min_by(|&a, &b| key(&out[a]).total_cmp(&key(&out[b])))
-    };
-    let best = min_by(&|r| r.feasible, |r| r.objective);
-    let best_objective = best.map_or(f64::INFINITY, |i| out[i].objective);
-    let cheaper = min_by(
-        &|r| usable(r) && !r.feasible && r.violation <= NEARLY_FEASIBLE && r.objective < best_objective,
-        |r| r.objective,
-    );
-    let closest = min_by(&usable, |r| r.violation);
-    let attempts: Vec<usize> = match best {
-        Some(b) => cheaper.into_iter().chain([b]).collect(),
-        None => closest.into_iter().collect(),
-    };
-    for i in attempts {
-        let mut s = settings.clone();
-        s.time_limit_s -= start.elapsed().as_secs_f64();
-        // From an infeasible point only with most of the budget left: that is a long run.
-        let enough = if out[i].feasible {
-            s.time_limit_s > 0.0
-        } else {
-            !settings.time_limit_s.is_finite() || s.time_limit_s > 0.5 * settings.time_limit_s
-        };
-        if !enough {
-            continue;
-        }
-        // The samples the first run added between the default ones are kept, not found again.
-        let r = refine_path(&ctx, paths[i].0, &out[i].values, &s, tight, &out[i].dense, &|_, _| false);
-        let prev = &out[i];
-        let better = r.feasible && (!prev.feasible || r.objective <= prev.objective);
-        if better || best.is_none() {
-            let verb = if prev.feasible { "tightened" } else { "continued" };
-            let status = format!("{}; {verb}: {}", prev.status, r.status);
-            out[i] = Refined { status, solves: prev.solves + r.solves, time_s: prev.time_s + r.time_s, ..r };
-        }
-        if better {
-            break;
-        }
-    }
-    out
 }

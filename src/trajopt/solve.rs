@@ -1,12 +1,13 @@
 //! The convex GCS pipeline: transcription, preprocessing, relaxation, rounding, restriction
 //! of every rounded path in parallel, the cheapest feasible trajectory, the independent check.
 
+use super::candidates::{refine_all, Lead};
 use super::check::check_trajectory;
 use super::decompose::{series_stages, Stage};
 use super::problem::{Problem, RelaxationKind};
-use super::refine::{refine_all, RefineSettings};
+use super::refine::RefineSettings;
 use super::result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
-use super::speculate::guess_path;
+use super::speculate::{guess_path, Speculation};
 use super::trajectory::{Segment, Trajectory};
 use super::transcribe::{
     transcribe_with, IntersectionCache, Transcription, TranscriptionSettings, VertexKind,
@@ -19,6 +20,7 @@ use crate::gcs::{
 };
 use nalgebra::DMatrix;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Settings of the convex pipeline.
@@ -43,9 +45,14 @@ pub struct PlannerSettings {
     /// The nonlinear refinement of rounded paths (when the problem asks for it).
     pub nonlinear: RefineSettings,
     /// Solve the restriction of a path guessed from the regions' centers beside the
-    /// relaxation, when there is more than one thread, and reuse it if the rounding draws
-    /// that path (default true; results are the same either way).
+    /// relaxation, when there is more than one thread, and for nonlinear problems refine it
+    /// there too; reused if the rounding draws that path (default true; results are the same
+    /// either way).
     pub speculate: bool,
+    /// Tolerances of the relaxation of nonlinear problems (default 1e-3). Its flows only
+    /// rank the candidates, and with the surrogates its value bounds no refined cost; every
+    /// NGCS benchmark rounds to the same paths as at 1e-5, `uav_ngcs` 15 % faster.
+    pub nonlinear_relaxation_tol: f64,
 }
 
 impl Default for PlannerSettings {
@@ -58,6 +65,7 @@ impl Default for PlannerSettings {
             rounding: RoundingSettings::default(),
             nonlinear: RefineSettings::default(),
             speculate: true,
+            nonlinear_relaxation_tol: 1e-3,
         }
     }
 }
@@ -254,7 +262,7 @@ fn plan_whole(
     timing.transcription = t0.elapsed().as_secs_f64();
     let g = &tr.graph;
     let active = g.edges_on_source_target_walks(tr.source, tr.target);
-    let mut stats = GraphStats {
+    let stats = GraphStats {
         vertices: g.vertices.len(),
         edges: g.edges.len(),
         active_edges: active.iter().filter(|a| **a).count(),
@@ -273,27 +281,76 @@ fn plan_whole(
         return finish(r, timing, stats);
     }
 
+    let cancel = AtomicBool::new(false);
+    // With a spare core, the restriction of a guessed path (and for nonlinear problems its
+    // refinement) is solved beside the relaxation.
+    let speculate = settings.speculate && rayon::current_num_threads() > 1;
+    std::thread::scope(|scope| {
+        let spec = speculate.then(|| {
+            let refine = problem.solver.nonlinear.then(|| nonlinear_settings(settings, end));
+            let rs = restriction_settings(problem, settings, end);
+            Speculation::start(scope, problem, &tr, &active, rs, refine, &cancel)
+        });
+        let out = plan_graph(problem, settings, end, &tr, &active, (timing, stats), spec, &finish);
+        // A speculative refinement still running is not wanted any more.
+        cancel.store(true, Ordering::Relaxed);
+        out
+    })
+}
+
+/// The restrictions' solver settings.
+fn restriction_settings(
+    problem: &Problem,
+    settings: &PlannerSettings,
+    end: Option<Instant>,
+) -> ConicSettings {
+    let mut rs = if problem.solver.nonlinear {
+        settings.restriction_for_nonlinear.clone()
+    } else {
+        settings.restriction.clone()
+    };
+    rs.time_limit_s = rs.time_limit_s.min(remaining(end));
+    rs
+}
+
+/// The nonlinear refinement's settings, with the time left.
+fn nonlinear_settings(settings: &PlannerSettings, end: Option<Instant>) -> RefineSettings {
+    let mut s = settings.nonlinear.clone();
+    s.time_limit_s = s.time_limit_s.min(remaining(end));
+    s
+}
+
+/// Relaxation, rounding, restrictions and refinement on a transcribed graph with edges
+/// `active`; `spec` is the guessed path's speculation, if started.
+#[allow(clippy::too_many_arguments)]
+fn plan_graph(
+    problem: &Problem,
+    settings: &PlannerSettings,
+    end: Option<Instant>,
+    tr: &Transcription,
+    active: &[bool],
+    (mut timing, mut stats): (Timing, GraphStats),
+    spec: Option<Speculation>,
+    finish: &dyn Fn(PlanResult, Timing, GraphStats) -> PlanResult,
+) -> PlanResult {
+    let g = &tr.graph;
     let t1 = Instant::now();
     let mut relax_settings = settings.relaxation.clone();
+    if problem.solver.nonlinear {
+        let t = settings.nonlinear_relaxation_tol;
+        let c = &mut relax_settings.conic;
+        (c.tol_gap_abs, c.tol_gap_rel, c.tol_feas) = (t, t, t);
+    }
     relax_settings.conic.time_limit_s = relax_settings.conic.time_limit_s.min(remaining(end));
-    let restriction_settings = || {
-        let mut rs = if problem.solver.nonlinear {
-            settings.restriction_for_nonlinear.clone()
-        } else {
-            settings.restriction.clone()
-        };
-        rs.time_limit_s = rs.time_limit_s.min(remaining(end));
-        rs
+    let restriction_settings = || restriction_settings(problem, settings, end);
+    let relax = solve_relaxation(g, tr.source, tr.target, active, &relax_settings);
+    let guessed = spec.as_ref().and_then(|s| s.restriction());
+    // The guessed path leads the nonlinear refinement whether speculated or not.
+    let guess = match &guessed {
+        Some(r) => Some(r.edges.clone()),
+        None if spec.is_none() && problem.solver.nonlinear => guess_path(problem, tr, active),
+        None => None,
     };
-    // With a spare core, the restriction of a guessed path is solved beside the relaxation.
-    let speculate = settings.speculate && rayon::current_num_threads() > 1;
-    let (relax, guessed) = rayon::join(
-        || solve_relaxation(g, tr.source, tr.target, &active, &relax_settings),
-        || {
-            let p = speculate.then(|| guess_path(problem, &tr, &active)).flatten()?;
-            Some(solve_restriction(g, &p, &restriction_settings()))
-        },
-    );
     timing.relaxation = t1.elapsed().as_secs_f64();
     (stats.conic_vars, stats.conic_rows, stats.conic_socs) = relax.size;
     stats.relaxation_iterations = relax.solution.iterations;
@@ -370,7 +427,7 @@ fn plan_whole(
     let candidates: Vec<Candidate> = restrictions
         .iter()
         .map(|r| Candidate {
-            path: region_path(&tr, &r.vertices),
+            path: region_path(tr, &r.vertices),
             cost: r.solution.is_solved().then_some(r.cost),
             status: match r.status {
                 ConicStatus::Solved => "solved".into(),
@@ -392,10 +449,10 @@ fn plan_whole(
         let t_ls = Instant::now();
         let start = restrictions[i].clone();
         let (improved, evaluated) =
-            improve_path(g, &active, start, problem.solver.local_search, &settings.restriction);
+            improve_path(g, active, start, problem.solver.local_search, &settings.restriction);
         if improved.cost < restrictions[i].cost {
             candidates.push(Candidate {
-                path: region_path(&tr, &improved.vertices),
+                path: region_path(tr, &improved.vertices),
                 cost: Some(improved.cost),
                 status: format!("solved (local search, {evaluated} paths tried)"),
                 time_s: t_ls.elapsed().as_secs_f64(),
@@ -411,14 +468,22 @@ fn plan_whole(
     let mut refined_ok = false;
     if problem.solver.nonlinear {
         let t3 = Instant::now();
-        let mut scp = settings.nonlinear.clone();
-        scp.time_limit_s = scp.time_limit_s.min(remaining(end));
+        let scp = nonlinear_settings(settings, end);
         let solved: Vec<usize> =
             (0..restrictions.len()).filter(|&i| restrictions[i].solution.is_solved()).collect();
         let inputs: Vec<(&[usize], &[Vec<f64>])> =
             solved.iter().map(|&i| (&restrictions[i].vertices[..], &restrictions[i].values[..])).collect();
         let costs: Vec<f64> = solved.iter().map(|&i| restrictions[i].cost).collect();
-        let refined = refine_all(problem, &tr, &inputs, &costs, &scp);
+        let index = guess.as_ref().and_then(|e| solved.iter().position(|&i| &restrictions[i].edges == e));
+        let lead = match (index, spec) {
+            (Some(index), spec) => Some(Lead { index, started: spec.map(Speculation::into_started) }),
+            (None, Some(spec)) => {
+                spec.cancel();
+                None
+            }
+            (None, None) => None,
+        };
+        let refined = refine_all(problem, tr, &inputs, &costs, &scp, lead);
         timing.nonlinear = t3.elapsed().as_secs_f64();
         stats.scp_iterations = refined.iter().map(|r| r.solves).sum();
         best = None;
@@ -462,7 +527,7 @@ fn plan_whole(
         }
         Some(i) => {
             let r = &restrictions[i];
-            let traj = trajectory_of(&tr, r);
+            let traj = trajectory_of(tr, r);
             result.status = PlanStatus::Solved;
             if problem.solver.nonlinear && !refined_ok {
                 result.status = PlanStatus::TimeLimit;
@@ -473,7 +538,7 @@ fn plan_whole(
                 result.error = None;
             }
             result.cost = Some(r.cost);
-            result.path = region_path(&tr, &r.vertices);
+            result.path = region_path(tr, &r.vertices);
             result.trajectory = Some(traj);
         }
     }

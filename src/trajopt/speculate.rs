@@ -1,13 +1,71 @@
 //! A path guessed before the relaxation is solved: the shortest source–target path through
 //! the regions' Chebyshev centers. Its restriction is solved on a spare core while the
-//! relaxation runs; when the rounding then draws the same path, that restriction is reused
-//! instead of solved again (on `2d_gcs` this saves one of three rounds of two restrictions).
+//! relaxation runs, and for nonlinear problems then its refinement; when the rounding draws
+//! the same path, both are reused instead of done again (on `2d_gcs` this saves one of three
+//! rounds of two restrictions; on `2d_ngcs` a candidate's refinement runs beside the
+//! relaxation).
 
+use super::candidates::{refine_alone, Started};
+use super::refine::{RefineSettings, Refined};
 use super::transcribe::{Transcription, VertexKind};
 use super::Problem;
-use crate::gcs::{shortest_path, EdgeId};
+use crate::conic::ConicSettings;
+use crate::gcs::{shortest_path, solve_restriction, EdgeId, Restriction};
 use nalgebra::DVector;
 use std::collections::HashMap;
+use std::sync::atomic::AtomicBool;
+use std::sync::mpsc;
+use std::thread::{Scope, ScopedJoinHandle};
+
+/// The guessed path's restriction and refinement, under way on a thread of their own.
+pub struct Speculation<'s> {
+    restriction: mpsc::Receiver<Restriction>,
+    refined: ScopedJoinHandle<'s, Option<Refined>>,
+    cancel: &'s AtomicBool,
+}
+
+impl<'s> Speculation<'s> {
+    /// Starts guessing the path (see [`guess_path`]) and solving its restriction with
+    /// `restriction`, then, with `refine`, refining it as [`refine_alone`] does. Setting
+    /// `cancel` stops the refinement early.
+    pub fn start<'e: 's>(
+        scope: &'s Scope<'s, 'e>,
+        problem: &'e Problem,
+        tr: &'e Transcription,
+        active: &'e [bool],
+        restriction: ConicSettings,
+        refine: Option<RefineSettings>,
+        cancel: &'s AtomicBool,
+    ) -> Self {
+        let (tx, rx) = mpsc::channel();
+        let refined = scope.spawn(move || {
+            let path = guess_path(problem, tr, active)?;
+            let r = solve_restriction(&tr.graph, &path, &restriction);
+            let warm = r.solution.is_solved().then(|| (r.vertices.clone(), r.values.clone()));
+            // The receiver may be gone (the plan ended early): nothing to do then.
+            tx.send(r).ok()?;
+            let ((vertices, values), settings) = (warm?, refine?);
+            Some(refine_alone(problem, tr, &vertices, &values, &settings, cancel))
+        });
+        Speculation { restriction: rx, refined, cancel }
+    }
+
+    /// The guessed path's restriction (waits for it; `None` without a guess).
+    pub fn restriction(&self) -> Option<Restriction> {
+        self.restriction.recv().ok()
+    }
+
+    /// Stops the refinement: its result is not wanted.
+    pub fn cancel(&self) {
+        self.cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// The refinement, for [`refine_all`](super::candidates::refine_all) to wait for.
+    pub fn into_started(self) -> Started<'s> {
+        let handle = self.refined;
+        Started { wait: Box::new(move || handle.join().ok().flatten()), cancel: self.cancel }
+    }
+}
 
 /// The least-length path over the `active` edges, where a vertex sits at its region's
 /// Chebyshev center and dummies add no length; `None` without centers or without a path.

@@ -1,0 +1,306 @@
+//! Refining the rounded candidates (NGCS, thesis 3.2): every candidate path is refined from
+//! its convex restriction, in parallel, and the best feasible one once more with tighter
+//! tolerances.
+//!
+//! A candidate that cannot win is abandoned once it is nearly feasible with an objective
+//! clearly above the best of the *lead* candidates: the [`LEADS`] cheapest by convex cost,
+//! and the path guessed from the regions' centers when the rounding drew it (its refinement
+//! may be under way on a spare core since the relaxation started). Leads are never
+//! abandoned and the others compare with the leads only, waiting for them when they need
+//! the comparison, so the results depend neither on thread timing nor on the thread count.
+
+use super::problem::Problem;
+use super::refine::{
+    distance_model, point_obstacles, refine_path, RefineContext, RefineSettings, Refined, NEARLY_FEASIBLE,
+};
+use super::transcribe::Transcription;
+use crate::gcs::VertexId;
+use std::collections::BTreeSet;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Condvar, Mutex, OnceLock};
+
+/// Lead candidates by convex cost (the cheapest first), besides the guessed path.
+pub const LEADS: usize = 2;
+
+/// The lead candidate chosen before the rounding: the guessed path.
+pub struct Lead<'a> {
+    /// Its index in the `paths` given to [`refine_all`].
+    pub index: usize,
+    /// Its refinement, when it was started already (by [`refine_alone`]).
+    pub started: Option<Started<'a>>,
+}
+
+/// A refinement under way on another thread.
+pub struct Started<'a> {
+    /// Waits for its result (`None` if it did not produce one).
+    pub wait: Box<dyn FnOnce() -> Option<Refined> + Send + 'a>,
+    /// Stops it early, when its result is not wanted.
+    pub cancel: &'a AtomicBool,
+}
+
+/// Refines one path alone, never abandoned (unless `cancel` is set: then the result is
+/// `Abandoned` and meant to be dropped). Gives the same result as [`refine_all`] gives a lead.
+pub fn refine_alone(
+    problem: &Problem,
+    tr: &Transcription,
+    vertices: &[VertexId],
+    warm: &[Vec<f64>],
+    settings: &RefineSettings,
+    cancel: &AtomicBool,
+) -> Refined {
+    let obstacles = point_obstacles(problem);
+    let ctx = RefineContext { problem, tr, model: distance_model(problem, &obstacles) };
+    refine_path(&ctx, vertices, warm, settings, &settings.scp, &[], &|_, _| cancel.load(Ordering::Relaxed))
+}
+
+type RefineFn<'a> = dyn Fn(usize, &dyn Fn() -> f64) -> Refined + Sync + 'a;
+
+/// Refines the solved paths `paths` (vertices and warm-start values, convex restriction costs
+/// `costs`): those within `settings.candidate_cost_ratio` of the cheapest and the guessed
+/// path `lead` (if the rounding drew it), the others only if none of those gives a feasible
+/// trajectory; then the best feasible one again with `settings.tighten`.
+pub fn refine_all(
+    problem: &Problem,
+    tr: &Transcription,
+    paths: &[(&[VertexId], &[Vec<f64>])],
+    costs: &[f64],
+    settings: &RefineSettings,
+    lead: Option<Lead>,
+) -> Vec<Refined> {
+    let best_convex = costs.iter().copied().fold(f64::INFINITY, f64::min);
+    let cutoff = best_convex + (settings.candidate_cost_ratio - 1.0) * best_convex.abs();
+    let start = std::time::Instant::now();
+    let obstacles = point_obstacles(problem);
+    let ctx = RefineContext { problem, tr, model: distance_model(problem, &obstacles) };
+    // One deadline for all candidates: later ones get what is left of the budget.
+    let (margin, near) = (settings.abandon_margin, settings.abandon_violation);
+    let refine = |i: usize, best: &dyn Fn() -> f64| {
+        let mut s = settings.clone();
+        s.time_limit_s = settings.time_limit_s - start.elapsed().as_secs_f64();
+        let abandon =
+            |objective: f64, violation: f64| violation <= near && objective > best() * (1.0 + margin);
+        refine_path(&ctx, paths[i].0, paths[i].1, &s, &settings.scp, &[], &abandon)
+    };
+    let mut order: Vec<usize> = (0..paths.len()).collect();
+    order.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]).then(a.cmp(&b)));
+    let (mut first, mut rest): (Vec<usize>, Vec<usize>) = order.iter().partition(|&&i| costs[i] <= cutoff);
+    // The guessed path is refined with the first tier whatever its convex cost.
+    let guess = lead.as_ref().map(|l| l.index);
+    if let Some(g) = guess.filter(|g| rest.contains(g)) {
+        rest.retain(|&i| i != g);
+        first.push(g);
+    }
+    let mut leads: Vec<usize> = first.iter().take(LEADS).copied().collect();
+    leads.extend(guess.filter(|g| !leads.contains(g)));
+    let started = lead.and_then(|l| Some((l.index, l.started?)));
+    let mut out = run(paths.len(), &first, &leads, started, &refine);
+    // None of the first tier feasible: refine the rest too.
+    if !out.iter().flatten().any(|r| r.feasible) {
+        let leads: Vec<usize> = rest.iter().take(LEADS).copied().collect();
+        for (i, r) in run(paths.len(), &rest, &leads, None, &refine).into_iter().enumerate() {
+            if r.is_some() {
+                out[i] = r;
+            }
+        }
+    }
+    let ratio = settings.candidate_cost_ratio;
+    let mut out: Vec<Refined> = out
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            r.unwrap_or_else(|| {
+                Refined::skipped(&format!(
+                    "not refined (convex cost {:.4} above {ratio:.2} × the best, {best_convex:.4})",
+                    costs[i]
+                ))
+            })
+        })
+        .collect();
+    tighten_best(&ctx, paths, settings, start, &mut out);
+    out
+}
+
+/// Refines the candidates `ids`, as many at a time as rayon has threads: the `leads` first
+/// and never abandoned, the others against the best feasible lead; `started` is a lead
+/// refined elsewhere.
+fn run(
+    n: usize,
+    ids: &[usize],
+    leads: &[usize],
+    started: Option<(usize, Started)>,
+    refine: &RefineFn,
+) -> Vec<Option<Refined>> {
+    let done: Mutex<Vec<Option<Refined>>> = Mutex::new(vec![None; n]);
+    let ready = Condvar::new();
+    let lock = || done.lock().unwrap_or_else(|e| e.into_inner());
+    let store = |i: usize, r: Refined| {
+        lock()[i] = Some(r);
+        ready.notify_all();
+    };
+    let lead_best = OnceLock::new();
+    let wait_for_leads = || {
+        *lead_best.get_or_init(|| {
+            let mut g = lock();
+            while leads.iter().any(|&l| g[l].is_none()) {
+                g = ready.wait(g).unwrap_or_else(|e| e.into_inner());
+            }
+            leads
+                .iter()
+                .filter_map(|&l| g[l].as_ref())
+                .filter(|r| r.feasible)
+                .map(|r| r.objective)
+                .fold(f64::INFINITY, f64::min)
+        })
+    };
+    let never = || f64::INFINITY;
+    // Queue positions: the lead refined elsewhere, the other leads, then the rest.
+    let mut queue: Vec<usize> = started.iter().map(|s| s.0).collect();
+    for &i in leads.iter().chain(ids) {
+        if !queue.contains(&i) {
+            queue.push(i);
+        }
+    }
+    let cores = Cores::new(rayon::current_num_threads().max(1));
+    std::thread::scope(|s| {
+        let mut started = started;
+        for (k, &i) in queue.iter().enumerate() {
+            let st = started.take_if(|st| st.0 == i).map(|st| st.1);
+            let (cores, refine, store) = (&cores, &refine, &store);
+            let (lead_best, wait_for_leads) = (&lead_best, &wait_for_leads);
+            s.spawn(move || {
+                cores.acquire(k);
+                let r = match st {
+                    // The core is held while the refinement under way elsewhere uses it.
+                    Some(st) => (st.wait)().unwrap_or_else(|| refine(i, &never)),
+                    None if leads.contains(&i) => refine(i, &never),
+                    None => {
+                        // A candidate waiting for the leads gives its core to another meanwhile.
+                        let best = || {
+                            if let Some(&b) = lead_best.get() {
+                                return b;
+                            }
+                            cores.release();
+                            let b = wait_for_leads();
+                            cores.acquire(k);
+                            b
+                        };
+                        refine(i, &best)
+                    }
+                };
+                store(i, r);
+                cores.release();
+            });
+        }
+    });
+    done.into_inner().unwrap_or_else(|e| e.into_inner())
+}
+
+/// At most `free` candidates compute at a time, the lowest queue position first.
+struct Cores {
+    state: Mutex<(usize, BTreeSet<usize>)>,
+    changed: Condvar,
+}
+
+impl Cores {
+    fn new(free: usize) -> Self {
+        Cores { state: Mutex::new((free, BTreeSet::new())), changed: Condvar::new() }
+    }
+
+    /// Waits for a core, before any waiting candidate with a later queue position `k`.
+    fn acquire(&self, k: usize) {
+        let mut g = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        g.1.insert(k);
+        while !(g.0 > 0 && g.1.first() == Some(&k)) {
+            g = self.changed.wait(g).unwrap_or_else(|e| e.into_inner());
+        }
+        g.1.remove(&k);
+        g.0 -= 1;
+        self.changed.notify_all();
+    }
+
+    fn release(&self) {
+        self.state.lock().unwrap_or_else(|e| e.into_inner()).0 += 1;
+        self.changed.notify_all();
+    }
+}
+
+/// The final, longer `tighten` run goes to: a nearly feasible candidate cheaper than every
+/// feasible one (task-space and distance rows can stop just short of the tolerance), then
+/// the best feasible one; with none feasible, to the least violating one (minimum-distance
+/// rows can need more iterations than the loose budget).
+fn tighten_best(
+    ctx: &RefineContext,
+    paths: &[(&[VertexId], &[Vec<f64>])],
+    settings: &RefineSettings,
+    start: std::time::Instant,
+    out: &mut [Refined],
+) {
+    let Some(tight) = &settings.tighten else { return };
+    let usable = |r: &Refined| r.finished && r.violation.is_finite() && !r.values.is_empty();
+    let min_by = |keep: &dyn Fn(&Refined) -> bool, key: fn(&Refined) -> f64| {
+        (0..out.len()).filter(|&i| keep(&out[i])).min_by(|&a, &b| key(&out[a]).total_cmp(&key(&out[b])))
+    };
+    let best = min_by(&|r| r.feasible, |r| r.objective);
+    let best_objective = best.map_or(f64::INFINITY, |i| out[i].objective);
+    let cheaper = min_by(
+        &|r| usable(r) && !r.feasible && r.violation <= NEARLY_FEASIBLE && r.objective < best_objective,
+        |r| r.objective,
+    );
+    let closest = min_by(&usable, |r| r.violation);
+    let attempts: Vec<usize> = match best {
+        Some(b) => cheaper.into_iter().chain([b]).collect(),
+        None => closest.into_iter().collect(),
+    };
+    for i in attempts {
+        let mut s = settings.clone();
+        s.time_limit_s -= start.elapsed().as_secs_f64();
+        // From an infeasible point only with most of the budget left: that is a long run.
+        let enough = if out[i].feasible {
+            s.time_limit_s > 0.0
+        } else {
+            !settings.time_limit_s.is_finite() || s.time_limit_s > 0.5 * settings.time_limit_s
+        };
+        if !enough {
+            continue;
+        }
+        // The samples the first run added between the default ones are kept, not found again.
+        let r = refine_path(ctx, paths[i].0, &out[i].values, &s, tight, &out[i].dense, &|_, _| false);
+        let prev = &out[i];
+        let better = r.feasible && (!prev.feasible || r.objective <= prev.objective);
+        if better || best.is_none() {
+            let verb = if prev.feasible { "tightened" } else { "continued" };
+            let status = format!("{}; {verb}: {}", prev.status, r.status);
+            out[i] = Refined { status, solves: prev.solves + r.solves, time_s: prev.time_s + r.time_s, ..r };
+        }
+        if better {
+            break;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_free_core_goes_to_the_earliest_queue_position() {
+        let cores = Cores::new(1);
+        cores.acquire(9);
+        let order = Mutex::new(Vec::new());
+        std::thread::scope(|s| {
+            for k in [3, 1, 2] {
+                let (cores, order) = (&cores, &order);
+                s.spawn(move || {
+                    cores.acquire(k);
+                    order.lock().expect("lock").push(k);
+                    cores.release();
+                });
+            }
+            while cores.state.lock().expect("lock").1.len() < 3 {
+                std::thread::yield_now();
+            }
+            cores.release();
+        });
+        assert_eq!(order.into_inner().expect("lock"), vec![1, 2, 3]);
+    }
+}
