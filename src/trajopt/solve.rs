@@ -53,6 +53,11 @@ pub struct PlannerSettings {
     /// rank the candidates, and with the surrogates its value bounds no refined cost; every
     /// NGCS benchmark rounds to the same paths as at 1e-5, `uav_ngcs` 15 % faster.
     pub nonlinear_relaxation_tol: f64,
+    /// [`RelaxationSettings::copy_rows_max`] for nonlinear problems with the fast relaxation
+    /// (default 0: no set rows on the edge copies). Every NGCS benchmark rounds to the same
+    /// paths and costs as with 32; the relaxation takes 8 instead of 18 interior-point
+    /// iterations on `2d_ngcs`, `uav_ngcs` 38 % and `uav_minsnap` 19 % less time.
+    pub nonlinear_copy_rows_max: usize,
 }
 
 impl Default for PlannerSettings {
@@ -66,6 +71,7 @@ impl Default for PlannerSettings {
             nonlinear: RefineSettings::default(),
             speculate: true,
             nonlinear_relaxation_tol: 1e-3,
+            nonlinear_copy_rows_max: 0,
         }
     }
 }
@@ -114,6 +120,7 @@ pub fn plan(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
             let mut s = settings.clone();
             s.relaxation.formulation = Formulation::EdgeCopies;
             s.relaxation.copy_rows_max = usize::MAX;
+            s.nonlinear_copy_rows_max = usize::MAX;
             s.transcription.interior_rows_min_faces = usize::MAX;
             tight = s;
             &tight
@@ -340,6 +347,7 @@ fn plan_graph(
         let t = settings.nonlinear_relaxation_tol;
         let c = &mut relax_settings.conic;
         (c.tol_gap_abs, c.tol_gap_rel, c.tol_feas) = (t, t, t);
+        relax_settings.copy_rows_max = relax_settings.copy_rows_max.min(settings.nonlinear_copy_rows_max);
     }
     relax_settings.conic.time_limit_s = relax_settings.conic.time_limit_s.min(remaining(end));
     let restriction_settings = || restriction_settings(problem, settings, end);
