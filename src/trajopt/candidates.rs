@@ -195,31 +195,44 @@ fn run(
     done.into_inner().unwrap_or_else(|e| e.into_inner())
 }
 
-/// At most `free` candidates compute at a time, the lowest queue position first.
+/// At most `free` candidates compute at a time. Queue positions start in order (a position
+/// waits for every earlier one to have started, whichever thread comes first); a candidate
+/// resuming after a wait goes before those not yet started.
 struct Cores {
-    state: Mutex<(usize, BTreeSet<usize>)>,
+    state: Mutex<CoreState>,
     changed: Condvar,
+}
+
+struct CoreState {
+    free: usize,
+    /// Positions waiting for a core.
+    waiting: BTreeSet<usize>,
+    /// Positions below this one have started.
+    next: usize,
 }
 
 impl Cores {
     fn new(free: usize) -> Self {
-        Cores { state: Mutex::new((free, BTreeSet::new())), changed: Condvar::new() }
+        let state = CoreState { free, waiting: BTreeSet::new(), next: 0 };
+        Cores { state: Mutex::new(state), changed: Condvar::new() }
     }
 
-    /// Waits for a core, before any waiting candidate with a later queue position `k`.
+    /// Waits for a core for queue position `k`: the lowest waiting position gets it, and a
+    /// position not yet started counts as waiting.
     fn acquire(&self, k: usize) {
         let mut g = self.state.lock().unwrap_or_else(|e| e.into_inner());
-        g.1.insert(k);
-        while !(g.0 > 0 && g.1.first() == Some(&k)) {
+        g.waiting.insert(k);
+        while !(g.free > 0 && g.waiting.first().map_or(g.next, |&w| w.min(g.next)) == k) {
             g = self.changed.wait(g).unwrap_or_else(|e| e.into_inner());
         }
-        g.1.remove(&k);
-        g.0 -= 1;
+        g.waiting.remove(&k);
+        g.next = g.next.max(k + 1);
+        g.free -= 1;
         self.changed.notify_all();
     }
 
     fn release(&self) {
-        self.state.lock().unwrap_or_else(|e| e.into_inner()).0 += 1;
+        self.state.lock().unwrap_or_else(|e| e.into_inner()).free += 1;
         self.changed.notify_all();
     }
 }
@@ -283,9 +296,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_free_core_goes_to_the_earliest_queue_position() {
+    fn cores_go_to_queue_positions_in_order() {
+        // One core, taken by position 0; positions 3, 1, 2 arrive in that order.
         let cores = Cores::new(1);
-        cores.acquire(9);
+        cores.acquire(0);
         let order = Mutex::new(Vec::new());
         std::thread::scope(|s| {
             for k in [3, 1, 2] {
@@ -296,11 +310,32 @@ mod tests {
                     cores.release();
                 });
             }
-            while cores.state.lock().expect("lock").1.len() < 3 {
+            while cores.state.lock().expect("lock").waiting.len() < 3 {
                 std::thread::yield_now();
             }
             cores.release();
         });
         assert_eq!(order.into_inner().expect("lock"), vec![1, 2, 3]);
+    }
+
+    #[test]
+    fn a_later_position_does_not_overtake_one_not_yet_arrived() {
+        // Two cores, one free: position 2 arrives first but must leave it to position 1.
+        let cores = Cores::new(2);
+        cores.acquire(0);
+        let order = Mutex::new(Vec::new());
+        std::thread::scope(|s| {
+            let (c, o) = (&cores, &order);
+            s.spawn(move || {
+                c.acquire(2);
+                o.lock().expect("lock").push(2);
+            });
+            std::thread::sleep(std::time::Duration::from_millis(50));
+            assert!(order.lock().expect("lock").is_empty(), "position 2 started before position 1");
+            cores.acquire(1);
+            order.lock().expect("lock").push(1);
+            cores.release();
+        });
+        assert_eq!(order.into_inner().expect("lock"), vec![1, 2]);
     }
 }
