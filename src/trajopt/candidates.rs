@@ -16,11 +16,15 @@ use super::refine::{
 use super::transcribe::Transcription;
 use crate::gcs::VertexId;
 use std::collections::BTreeSet;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex, OnceLock};
 
 /// Lead candidates by convex cost (the cheapest first), besides the guessed path.
 pub const LEADS: usize = 2;
+
+/// Threads refining candidates at most (a candidate waiting for the leads keeps its thread;
+/// more candidates than this wait in the queue).
+const MAX_THREADS: usize = 32;
 
 /// The lead candidate chosen before the rounding: the guessed path.
 pub struct Lead<'a> {
@@ -161,14 +165,16 @@ fn run(
         }
     }
     let cores = Cores::new(rayon::current_num_threads().max(1));
+    let started = Mutex::new(started.filter(|st| queue.first() == Some(&st.0)).map(|st| st.1));
+    let next = AtomicUsize::new(0);
     std::thread::scope(|s| {
-        let mut started = started;
-        for (k, &i) in queue.iter().enumerate() {
-            let st = started.take_if(|st| st.0 == i).map(|st| st.1);
-            let (cores, refine, store) = (&cores, &refine, &store);
-            let (lead_best, wait_for_leads) = (&lead_best, &wait_for_leads);
-            s.spawn(move || {
+        for _ in 0..queue.len().min(MAX_THREADS) {
+            s.spawn(|| loop {
+                // Queue position k, taken in order.
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&i) = queue.get(k) else { break };
                 cores.acquire(k);
+                let st = if k == 0 { started.lock().unwrap_or_else(|e| e.into_inner()).take() } else { None };
                 let r = match st {
                     // The core is held while the refinement under way elsewhere uses it.
                     Some(st) => (st.wait)().unwrap_or_else(|| refine(i, &never)),
@@ -295,6 +301,12 @@ fn tighten_best(
 mod tests {
     use super::*;
 
+    /// Takes a core for position `k` and notes the order in which positions got one.
+    fn take(cores: &Cores, order: &Mutex<Vec<usize>>, k: usize) {
+        cores.acquire(k);
+        order.lock().expect("lock").push(k);
+    }
+
     #[test]
     fn cores_go_to_queue_positions_in_order() {
         // One core, taken by position 0; positions 3, 1, 2 arrive in that order.
@@ -305,8 +317,7 @@ mod tests {
             for k in [3, 1, 2] {
                 let (cores, order) = (&cores, &order);
                 s.spawn(move || {
-                    cores.acquire(k);
-                    order.lock().expect("lock").push(k);
+                    take(cores, order, k);
                     cores.release();
                 });
             }
@@ -326,14 +337,10 @@ mod tests {
         let order = Mutex::new(Vec::new());
         std::thread::scope(|s| {
             let (c, o) = (&cores, &order);
-            s.spawn(move || {
-                c.acquire(2);
-                o.lock().expect("lock").push(2);
-            });
+            s.spawn(move || take(c, o, 2));
             std::thread::sleep(std::time::Duration::from_millis(50));
             assert!(order.lock().expect("lock").is_empty(), "position 2 started before position 1");
-            cores.acquire(1);
-            order.lock().expect("lock").push(1);
+            take(&cores, &order, 1);
             cores.release();
         });
         assert_eq!(order.into_inner().expect("lock"), vec![1, 2]);
