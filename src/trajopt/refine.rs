@@ -393,9 +393,10 @@ pub struct RefineSettings {
     /// Wall-clock budget, seconds (default: none).
     pub time_limit_s: f64,
     /// Only candidates whose convex-restriction cost is at most this times the best one's
-    /// are refined (default 1.25; `f64::INFINITY` refines all, as Drake does). On the
-    /// benchmarks the convex costs of the rounded paths spread by 10-180 % and the best
-    /// refined path came from a convex cost at most 17 % above the best (uav_ngcs).
+    /// are refined, and the guessed path (default 1.25; `f64::INFINITY` refines all, as Drake
+    /// does); the others only if none of those is feasible. On the benchmarks the convex costs
+    /// of the rounded paths spread by 10-180 % and the best refined path came from a convex
+    /// cost at most 17 % above the best (uav_ngcs), or was the guessed path (uav_minsnap, 65 %).
     pub candidate_cost_ratio: f64,
     /// A candidate's SCP stops once it is nearly feasible (violation ≤ `abandon_violation`)
     /// with an objective more than this fraction above the best lead candidate (see
