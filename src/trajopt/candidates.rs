@@ -173,6 +173,7 @@ fn run(
                 // Queue position k, taken in order.
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&i) = queue.get(k) else { break };
+                let _unwind = OnUnwind { i, store: &store, cores: &cores };
                 cores.acquire(k);
                 let st = if k == 0 { started.lock().unwrap_or_else(|e| e.into_inner()).take() } else { None };
                 let r = match st {
@@ -199,6 +200,23 @@ fn run(
         }
     });
     done.into_inner().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Should a refinement panic, stores a placeholder for its candidate and frees a core, so that
+/// no other candidate waits for it forever (the panic reaches the caller when the scope ends).
+struct OnUnwind<'a> {
+    i: usize,
+    store: &'a (dyn Fn(usize, Refined) + Sync),
+    cores: &'a Cores,
+}
+
+impl Drop for OnUnwind<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            (self.store)(self.i, Refined::skipped("failed (the refinement panicked)"));
+            self.cores.release();
+        }
+    }
 }
 
 /// At most `free` candidates compute at a time. Queue positions start in order (a position
