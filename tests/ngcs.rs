@@ -210,8 +210,9 @@ fn neither_speculation_nor_the_thread_count_changes_the_refinement() {
     // The guessed path is refined beside the relaxation and leads the abandonment; without a
     // spare core (or with speculation off) it is refined with the others instead. On 2d_ngcs
     // the guess is the runner-up and three candidates are abandoned; on 2d_multi the guess
-    // is not the winner either.
-    for name in ["2d_ngcs.json", "2d_multi.json"] {
+    // is not the winner either. In one stage of the iiwa tour the guess is 48 % above the
+    // cheapest convex cost: it must be refined, as a lead, whether speculated or not.
+    for name in ["2d_ngcs.json", "2d_multi.json", "iiwa_tour_ngcs.json"] {
         let Some(problem) = shared(name) else { continue };
         let on = plan(&problem, &PlannerSettings::default());
         let off = plan(&problem, &PlannerSettings { speculate: false, ..PlannerSettings::default() });
