@@ -10,9 +10,7 @@
 //! the comparison, so the results depend neither on thread timing nor on the thread count.
 
 use super::problem::Problem;
-use super::refine::{
-    distance_model, point_obstacles, refine_path, RefineContext, RefineSettings, Refined, NEARLY_FEASIBLE,
-};
+use super::refine::{point_obstacles, refine_path, RefineContext, RefineSettings, Refined, NEARLY_FEASIBLE};
 use super::transcribe::Transcription;
 use crate::gcs::VertexId;
 use std::collections::BTreeSet;
@@ -34,13 +32,9 @@ pub struct Lead<'a> {
     pub started: Option<Started<'a>>,
 }
 
-/// A refinement under way on another thread.
-pub struct Started<'a> {
-    /// Waits for its result (`None` if it did not produce one).
-    pub wait: Box<dyn FnOnce() -> Option<Refined> + Send + 'a>,
-    /// Stops it early, when its result is not wanted.
-    pub cancel: &'a AtomicBool,
-}
+/// A refinement under way on another thread: waits for its result (`None` if it did not
+/// produce one).
+pub type Started<'a> = Box<dyn FnOnce() -> Option<Refined> + Send + 'a>;
 
 /// Refines one path alone, never abandoned (unless `cancel` is set: then the result is
 /// `Abandoned` and meant to be dropped). Gives the same result as [`refine_all`] gives a lead.
@@ -53,7 +47,7 @@ pub fn refine_alone(
     cancel: &AtomicBool,
 ) -> Refined {
     let obstacles = point_obstacles(problem);
-    let ctx = RefineContext { problem, tr, model: distance_model(problem, &obstacles) };
+    let ctx = RefineContext::new(problem, tr, &obstacles);
     refine_path(&ctx, vertices, warm, settings, &settings.scp, &[], &|_, _| cancel.load(Ordering::Relaxed))
 }
 
@@ -75,7 +69,7 @@ pub fn refine_all(
     let cutoff = best_convex + (settings.candidate_cost_ratio - 1.0) * best_convex.abs();
     let start = std::time::Instant::now();
     let obstacles = point_obstacles(problem);
-    let ctx = RefineContext { problem, tr, model: distance_model(problem, &obstacles) };
+    let ctx = RefineContext::new(problem, tr, &obstacles);
     // One deadline for all candidates: later ones get what is left of the budget.
     let (margin, near) = (settings.abandon_margin, settings.abandon_violation);
     let refine = |i: usize, best: &dyn Fn() -> f64| {
@@ -165,7 +159,7 @@ fn run(
         }
     }
     let cores = Cores::new(rayon::current_num_threads().max(1));
-    let started = Mutex::new(started.filter(|st| queue.first() == Some(&st.0)).map(|st| st.1));
+    let started = Mutex::new(started.map(|st| st.1));
     let next = AtomicUsize::new(0);
     std::thread::scope(|s| {
         for _ in 0..queue.len().min(MAX_THREADS) {
@@ -178,7 +172,7 @@ fn run(
                 let st = if k == 0 { started.lock().unwrap_or_else(|e| e.into_inner()).take() } else { None };
                 let r = match st {
                     // The core is held while the refinement under way elsewhere uses it.
-                    Some(st) => (st.wait)().unwrap_or_else(|| refine(i, &never)),
+                    Some(wait) => wait().unwrap_or_else(|| refine(i, &never)),
                     None if leads.contains(&i) => refine(i, &never),
                     None => {
                         // A candidate waiting for the leads gives its core to another meanwhile.

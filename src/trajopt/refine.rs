@@ -400,7 +400,7 @@ pub struct RefineSettings {
     pub candidate_cost_ratio: f64,
     /// A candidate's SCP stops once it is nearly feasible (violation ≤ `abandon_violation`)
     /// with an objective more than this fraction above the best lead candidate (see
-    /// [`candidates`](super::candidates); default 0.02; infinity: never): the guessed path or
+    /// [`candidates`](super::candidates); default 0.02; infinity: never): the guessed path and
     /// the cheapest by convex cost, likely winners; nearly feasible iterates cost less than
     /// the point they lead to (a violated bound or continuity row lets the trajectory be faster).
     pub abandon_margin: f64,
@@ -505,7 +505,6 @@ fn polish(
     None
 }
 
-/// Largest violation at `x` of a nonconvex row (scaled) or a lazy region row (absolute).
 impl Refined {
     /// A candidate that was not refined.
     pub(crate) fn skipped(why: &str) -> Self {
@@ -523,6 +522,7 @@ impl Refined {
     }
 }
 
+/// Largest violation at `x` of a nonconvex row (scaled) or a lazy region row (absolute).
 fn max_violation(prog: &mut PathProgram, x: &[f64]) -> f64 {
     let (eq, le) = violations(prog, x);
     eq.max(le)
@@ -542,18 +542,6 @@ fn violations(prog: &mut PathProgram, x: &[f64]) -> (f64, f64) {
 /// longer `tighten` run.
 pub const NEARLY_FEASIBLE: f64 = 1e-3;
 
-/// The distance model of a problem's minimum-distance rows: its robot's when the robot has a
-/// `min_distance`, else the point obstacles in `obstacles` (made by [`point_obstacles`]).
-pub fn distance_model<'a>(
-    problem: &'a Problem,
-    obstacles: &'a Option<PointObstacles>,
-) -> Option<&'a dyn DistanceModel> {
-    match &problem.robot {
-        Some(r) if r.min_distance.is_some() => Some(r.as_ref() as &dyn DistanceModel),
-        _ => obstacles.as_ref().map(|m| m as &dyn DistanceModel),
-    }
-}
-
 /// The problem's obstacles as a point-robot distance model (none without obstacles).
 pub fn point_obstacles(problem: &Problem) -> Option<PointObstacles> {
     (!problem.obstacles.is_empty()).then(|| PointObstacles::new(&problem.obstacles))
@@ -568,6 +556,18 @@ pub struct RefineContext<'a> {
     pub tr: &'a Transcription,
     /// Distances for minimum-distance rows (none: no such rows).
     pub model: Option<&'a dyn DistanceModel>,
+}
+
+impl<'a> RefineContext<'a> {
+    /// The context of `problem`: its robot's distances when the robot has a `min_distance`,
+    /// else the point obstacles `obstacles` (made by [`point_obstacles`]).
+    pub fn new(problem: &'a Problem, tr: &'a Transcription, obstacles: &'a Option<PointObstacles>) -> Self {
+        let model = match &problem.robot {
+            Some(r) if r.min_distance.is_some() => Some(r.as_ref() as &dyn DistanceModel),
+            _ => obstacles.as_ref().map(|m| m as &dyn DistanceModel),
+        };
+        RefineContext { problem, tr, model }
+    }
 }
 
 /// Refines the path `vertices` from the vertex values `warm` (e.g. its convex restriction).

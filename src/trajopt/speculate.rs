@@ -63,7 +63,7 @@ impl<'s> Speculation<'s> {
     /// The refinement, for [`refine_all`](super::candidates::refine_all) to wait for.
     pub fn into_started(self) -> Started<'s> {
         let handle = self.refined;
-        Started { wait: Box::new(move || handle.join().ok().flatten()), cancel: self.cancel }
+        Box::new(move || handle.join().ok().flatten())
     }
 }
 
