@@ -53,6 +53,10 @@ pub fn refine_alone(
 
 type RefineFn<'a> = dyn Fn(usize, &dyn Fn() -> f64) -> Refined + Sync + 'a;
 
+/// The `tighten` run of candidate `i` from its first result; `None` when the time left is
+/// too short for it.
+type TightenFn<'a> = dyn Fn(usize, &Refined) -> Option<Refined> + Sync + 'a;
+
 /// Refines the solved paths `paths` (vertices and warm-start values, convex restriction costs
 /// `costs`): those within `settings.candidate_cost_ratio` of the cheapest and the guessed
 /// path `lead` (if the rounding drew it), the others only if none of those gives a feasible
@@ -91,11 +95,13 @@ pub fn refine_all(
     let mut leads: Vec<usize> = first.iter().take(LEADS).copied().collect();
     leads.extend(guess.filter(|g| !leads.contains(g)));
     let started = lead.and_then(|l| Some((l.index, l.started?)));
-    let mut out = run(paths.len(), &first, &leads, started, &refine);
+    let tighten = |i: usize, prev: &Refined| tighten_one(&ctx, paths[i].0, prev, settings, start);
+    let early_tighten = settings.tighten.is_some().then_some(&tighten as &TightenFn);
+    let (mut out, early) = run(paths.len(), &first, &leads, started, &refine, early_tighten);
     // None of the first tier feasible: refine the rest too.
     if !out.iter().flatten().any(|r| r.feasible) {
         let leads: Vec<usize> = rest.iter().take(LEADS).copied().collect();
-        for (i, r) in run(paths.len(), &rest, &leads, None, &refine).into_iter().enumerate() {
+        for (i, r) in run(paths.len(), &rest, &leads, None, &refine, None).0.into_iter().enumerate() {
             if r.is_some() {
                 out[i] = r;
             }
@@ -114,20 +120,23 @@ pub fn refine_all(
             })
         })
         .collect();
-    tighten_best(&ctx, paths, settings, start, &mut out);
+    tighten_best(settings, &tighten, early, &mut out);
     out
 }
 
 /// Refines the candidates `ids`, as many at a time as rayon has threads: the `leads` first
 /// and never abandoned, the others against the best feasible lead; `started` is a lead
-/// refined elsewhere.
+/// refined elsewhere. With `tighten`, the thread that finishes the last lead goes on to
+/// tighten the best feasible lead while the others finish (returned beside the results):
+/// the final tightening usually goes to it, and then need not wait for the losers.
 fn run(
     n: usize,
     ids: &[usize],
     leads: &[usize],
     started: Option<(usize, Started)>,
     refine: &RefineFn,
-) -> Vec<Option<Refined>> {
+    tighten: Option<&TightenFn>,
+) -> (Vec<Option<Refined>>, Option<(usize, Refined)>) {
     let done: Mutex<Vec<Option<Refined>>> = Mutex::new(vec![None; n]);
     let ready = Condvar::new();
     let lock = || done.lock().unwrap_or_else(|e| e.into_inner());
@@ -151,6 +160,15 @@ fn run(
         })
     };
     let never = || f64::INFINITY;
+    // Once every lead is done: the feasible lead of least objective, and a copy of its result.
+    let best_feasible_lead = |g: &[Option<Refined>]| -> Option<(usize, Refined)> {
+        if leads.iter().any(|&l| g[l].is_none()) {
+            return None;
+        }
+        let feasible = leads.iter().filter_map(|&l| Some((l, g[l].as_ref()?))).filter(|(_, r)| r.feasible);
+        feasible.min_by(|a, b| a.1.objective.total_cmp(&b.1.objective)).map(|(l, r)| (l, r.clone()))
+    };
+    let (early_claimed, early) = (AtomicBool::new(false), Mutex::new(None));
     // Queue positions: the lead refined elsewhere, the other leads, then the rest.
     let mut queue: Vec<usize> = started.iter().map(|s| s.0).collect();
     for &i in leads.iter().chain(ids) {
@@ -189,11 +207,21 @@ fn run(
                     }
                 };
                 store(i, r);
+                if let Some(t) = tighten.filter(|_| leads.contains(&i)) {
+                    // The core is still held: the best lead's tightening is the critical path.
+                    let best = best_feasible_lead(&lock());
+                    if let Some((b, prev)) = best.filter(|_| !early_claimed.swap(true, Ordering::AcqRel)) {
+                        if let Some(r) = t(b, &prev) {
+                            *early.lock().unwrap_or_else(|e| e.into_inner()) = Some((b, r));
+                        }
+                    }
+                }
                 cores.release();
             });
         }
     });
-    done.into_inner().unwrap_or_else(|e| e.into_inner())
+    let early = early.into_inner().unwrap_or_else(|e| e.into_inner());
+    (done.into_inner().unwrap_or_else(|e| e.into_inner()), early)
 }
 
 /// Should a refinement panic, stores a placeholder for its candidate and frees a core, so that
@@ -259,14 +287,17 @@ impl Cores {
 /// feasible one (task-space and distance rows can stop just short of the tolerance), then
 /// the best feasible one; with none feasible, to the least violating one (minimum-distance
 /// rows can need more iterations than the loose budget).
+/// `early` is a tightening already made (of the best lead, by [`run`]): reused when the same
+/// candidate's turn comes, so the result is the same as without it.
 fn tighten_best(
-    ctx: &RefineContext,
-    paths: &[(&[VertexId], &[Vec<f64>])],
     settings: &RefineSettings,
-    start: std::time::Instant,
+    tighten: &TightenFn,
+    mut early: Option<(usize, Refined)>,
     out: &mut [Refined],
 ) {
-    let Some(tight) = &settings.tighten else { return };
+    if settings.tighten.is_none() {
+        return;
+    }
     let usable = |r: &Refined| r.finished && r.violation.is_finite() && !r.values.is_empty();
     let min_by = |keep: &dyn Fn(&Refined) -> bool, key: fn(&Refined) -> f64| {
         (0..out.len()).filter(|&i| keep(&out[i])).min_by(|&a, &b| key(&out[a]).total_cmp(&key(&out[b])))
@@ -283,19 +314,14 @@ fn tighten_best(
         None => closest.into_iter().collect(),
     };
     for i in attempts {
-        let mut s = settings.clone();
-        s.time_limit_s -= start.elapsed().as_secs_f64();
-        // From an infeasible point only with most of the budget left: that is a long run.
-        let enough = if out[i].feasible {
-            s.time_limit_s > 0.0
-        } else {
-            !settings.time_limit_s.is_finite() || s.time_limit_s > 0.5 * settings.time_limit_s
+        let made = match early.take() {
+            Some((j, r)) if j == i => Some(r),
+            other => {
+                early = other;
+                tighten(i, &out[i])
+            }
         };
-        if !enough {
-            continue;
-        }
-        // The samples the first run added between the default ones are kept, not found again.
-        let r = refine_path(ctx, paths[i].0, &out[i].values, &s, tight, &out[i].dense, &|_, _| false);
+        let Some(r) = made else { continue };
         let prev = &out[i];
         let better = r.feasible && (!prev.feasible || r.objective <= prev.objective);
         if better || best.is_none() {
@@ -309,6 +335,27 @@ fn tighten_best(
     }
 }
 
+/// Tightens candidate `prev` (on `vertices`) with `settings.tighten`, from its result and
+/// with the distance samples its first run added; `None` without the time for it (from an
+/// infeasible point only with most of the budget left: that is a long run).
+fn tighten_one(
+    ctx: &RefineContext,
+    vertices: &[VertexId],
+    prev: &Refined,
+    settings: &RefineSettings,
+    start: std::time::Instant,
+) -> Option<Refined> {
+    let tight = settings.tighten.as_ref()?;
+    let mut s = settings.clone();
+    s.time_limit_s -= start.elapsed().as_secs_f64();
+    let enough = if prev.feasible {
+        s.time_limit_s > 0.0
+    } else {
+        !settings.time_limit_s.is_finite() || s.time_limit_s > 0.5 * settings.time_limit_s
+    };
+    enough.then(|| refine_path(ctx, vertices, &prev.values, &s, tight, &prev.dense, &|_, _| false))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -317,6 +364,38 @@ mod tests {
     fn take(cores: &Cores, order: &Mutex<Vec<usize>>, k: usize) {
         cores.acquire(k);
         order.lock().expect("lock").push(k);
+    }
+
+    /// A finished candidate result with objective `objective`.
+    fn result(feasible: bool, objective: f64) -> Refined {
+        Refined {
+            feasible,
+            objective,
+            violation: 0.0,
+            values: vec![vec![objective]],
+            ..Refined::skipped("solved")
+        }
+    }
+
+    #[test]
+    fn an_early_tightening_is_used_only_for_the_candidate_it_was_made_for() {
+        let settings = RefineSettings::default();
+        let calls = Mutex::new(Vec::new());
+        let tighten = |i: usize, prev: &Refined| {
+            calls.lock().expect("lock").push(i);
+            Some(result(true, prev.objective - 1.0))
+        };
+        // Candidate 1 is the best feasible: an early tightening of candidate 0 is not used.
+        let mut out = vec![result(true, 10.0), result(true, 9.0)];
+        tighten_best(&settings, &tighten, Some((0, result(true, 2.0))), &mut out);
+        assert_eq!(*calls.lock().expect("lock"), vec![1]);
+        assert_eq!((out[0].objective, out[1].objective), (10.0, 8.0));
+        // An early tightening of candidate 1 is used instead of tightening it again.
+        calls.lock().expect("lock").clear();
+        let mut out = vec![result(true, 10.0), result(true, 9.0)];
+        tighten_best(&settings, &tighten, Some((1, result(true, 7.5))), &mut out);
+        assert!(calls.lock().expect("lock").is_empty());
+        assert_eq!(out[1].objective, 7.5);
     }
 
     #[test]
