@@ -17,7 +17,9 @@ median of --reps, with a new GcsTrajectoryOptimization for every rep.
 
 Our side: `target/release/gcs-planner plan FILE --out OUT.json` (built with `cargo build --release`
 if missing; --ours overrides the path), whole-process wall time and the in-process timing_s.total,
-median of --reps. Our route ("path") is then re-solved with Drake's SolveConvexRestriction
+median of --reps, each rep a new process ("ours total s": cold caches, thread pool started inside the
+timed call). Drake is timed warm, in one process; so ours is also timed warm: `gcs-planner bench
+--reps N+1` in one process, the first rep left out, median ("ours warm total s", "speed ratio warm"). Our route ("path") is then re-solved with Drake's SolveConvexRestriction
 (--no-cross-check turns that off), so that a cost gap can be put down to the route or to the model.
 
 Prints a markdown table on stdout (progress on stderr); --json dumps the raw numbers.
@@ -454,7 +456,23 @@ def run_ours(binary, path, reps, timeout, workdir):
     if err:
         info["error"] = err
         info.setdefault("status", "error")
+    elif info.get("status") == "solved":
+        info["warm_total_s"], info["warm_totals_s"] = run_ours_warm(binary, path, reps, timeout, workdir)
     return info
+
+
+def run_ours_warm(binary, path, reps, timeout, workdir):
+    """Our planning time measured as Drake's is: repeated in one process (`gcs-planner bench`), the
+    first repetition (cold caches, thread pool start) left out; median of `reps` (None on failure)."""
+    out = os.path.join(workdir, "warm.json")
+    try:
+        subprocess.run([binary, "bench", path, "--all", "--reps", str(reps + 1), "--json", out],
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=timeout * (reps + 1))
+        with open(out) as f:
+            totals = json.load(f)[0]["totals_s"]
+    except (OSError, ValueError, KeyError, IndexError, subprocess.TimeoutExpired):
+        return None, []
+    return (statistics.median(totals[1:]) if len(totals) > 1 else None), totals
 
 
 def verdict(check):
@@ -504,8 +522,8 @@ def on_route(r):
 def table(rows):
     head = ["problem", "regions", "Drake edges", "Drake cost", "ours cost", "cost ratio ours/Drake",
             "Drake duration s", "ours duration s", "Drake SolvePath s", "ours total s",
-            "speed ratio Drake/ours", "ours wall s", "Drake build s", "ours check",
-            "Drake cost on ours' route"]
+            "speed ratio Drake/ours", "ours warm total s", "speed ratio warm", "ours wall s",
+            "Drake build s", "ours check", "Drake cost on ours' route"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     notes = []
     for r in rows:
@@ -528,11 +546,13 @@ def table(rows):
             ratio = float(o["cost"]) / d["cost"]
         if d.get("solvepath_s") and o.get("total_s"):
             speed = d["solvepath_s"] / o["total_s"]
+        warm = d["solvepath_s"] / o["warm_total_s"] if d.get("solvepath_s") and o.get("warm_total_s") else None
         edges = d.get("edges")
         lines.append("| " + " | ".join([
             r["name"], str(r["regions"]), fmt(edges), dcost, ocost, fmt(ratio),
             fmt(d.get("duration"), 2), fmt(o.get("duration") if o.get("status") == "solved" else None, 2),
-            fmt(d.get("solvepath_s")), fmt(o.get("total_s")), fmt(speed, 2), fmt(o.get("wall_s")),
+            fmt(d.get("solvepath_s")), fmt(o.get("total_s")), fmt(speed, 2), fmt(o.get("warm_total_s")),
+            fmt(warm, 2), fmt(o.get("wall_s")),
             fmt(d.get("build_s")), esc(verdict(o.get("check"))) if o else "-", on_route(r)]) + " |")
         for note in d.get("notes", []):
             notes.append(f"- {r['name']}: {note}")

@@ -54,6 +54,9 @@ enum Command {
         /// Also run problems whose solver section asks for nonlinear rounding.
         #[arg(long)]
         all: bool,
+        /// Also write status, cost and every repetition's total time, per problem, as JSON.
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
     },
     /// Run the ROS 2 node on a configuration (see config/iiwa.yaml) until Ctrl-C.
     Node {
@@ -103,7 +106,7 @@ fn main() -> ExitCode {
             cli::plan::run(&cli::plan::PlanArgs { problem, out, svg, samples, csv, strict })
         }
         Command::Check { trajectory, problem } => cli::check::run(&trajectory, &problem),
-        Command::Bench { paths, reps, all } => cli::bench::run(&paths, reps, all),
+        Command::Bench { paths, reps, all, json } => cli::bench::run(&paths, reps, all, json.as_deref()),
         Command::Node { config } => cli::node::run(&config),
         Command::Retime(args) => cli::retime::run(&args),
         Command::Robot(cli::robot::RobotCommand::Check(a)) => cli::robot::check(&a),

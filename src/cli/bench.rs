@@ -57,7 +57,9 @@ fn name_of(p: &Path) -> String {
 }
 
 /// Runs `bench`; returns the exit code (non-zero if any problem failed to solve or check).
-pub fn run(paths: &[PathBuf], reps: usize, all: bool) -> u8 {
+/// With `json`, also writes every problem's status, cost and the `timing_s.total` of every
+/// repetition there (the first repetition runs in a cold process, the later ones warm).
+pub fn run(paths: &[PathBuf], reps: usize, all: bool, json: Option<&Path>) -> u8 {
     let files = collect(paths);
     if files.is_empty() {
         eprintln!("bench: no problem files found");
@@ -66,6 +68,7 @@ pub fn run(paths: &[PathBuf], reps: usize, all: bool) -> u8 {
     println!("| problem | regions | edges (active) | status | cost | relaxation | duration [s] | relaxation [s] | rounding [s] | total [s] | Clarabel relax [s] / iters | paths | check | peak RSS [MiB] |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut code = 0;
+    let mut records = Vec::new();
     for f in files {
         let problem = match read_problem_file(&f) {
             Ok(p) => p,
@@ -80,6 +83,12 @@ pub fn run(paths: &[PathBuf], reps: usize, all: bool) -> u8 {
         }
         let settings = PlannerSettings::default();
         let mut runs: Vec<PlanResult> = (0..reps.max(1)).map(|_| plan(&problem, &settings)).collect();
+        records.push(serde_json::json!({
+            "problem": name_of(&f),
+            "status": runs.last().map(|r| r.status.as_str()),
+            "cost": runs.last().and_then(|r| r.cost),
+            "totals_s": runs.iter().map(|r| r.timing.total).collect::<Vec<_>>(),
+        }));
         let total = median(runs.iter().map(|r| r.timing.total).collect());
         let relax = median(runs.iter().map(|r| r.timing.relaxation).collect());
         let round = median(runs.iter().map(|r| r.timing.rounding).collect());
@@ -112,6 +121,13 @@ pub fn run(paths: &[PathBuf], reps: usize, all: bool) -> u8 {
             check,
             peak_rss_mib()
         );
+    }
+    if let Some(out) = json {
+        let text = serde_json::Value::Array(records).to_string();
+        if let Err(e) = std::fs::write(out, text) {
+            eprintln!("bench: cannot write {}: {e}", out.display());
+            code = 2;
+        }
     }
     code
 }

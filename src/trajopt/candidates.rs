@@ -287,6 +287,7 @@ impl Cores {
 /// feasible one (task-space and distance rows can stop just short of the tolerance), then
 /// the best feasible one; with none feasible, to the least violating one (minimum-distance
 /// rows can need more iterations than the loose budget).
+///
 /// `early` is a tightening already made (of the best lead, by [`run`]): reused when the same
 /// candidate's turn comes, so the result is the same as without it.
 fn tighten_best(
