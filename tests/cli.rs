@@ -818,3 +818,39 @@ fn strict_turns_a_checker_rejection_into_exit_4() {
     let h = num(&traj["duration"], "duration");
     assert!(h >= 2.0 * 0.8f64.sqrt() - 1e-6, "duration {h} is below the rest-to-rest minimum");
 }
+
+#[test]
+fn bench_writes_every_repetition_as_json() {
+    let s = Scratch::new("bench_json");
+    let out = s.path("bench.json");
+    let r = run([
+        OsStr::new("bench"),
+        example_path().as_os_str(),
+        OsStr::new("--reps"),
+        OsStr::new("3"),
+        OsStr::new("--json"),
+        out.as_os_str(),
+    ]);
+    r.assert_code(EXIT_OK);
+    assert!(r.stdout.contains("| 2d_gcs |"), "stdout: {}", r.stdout);
+    let v = read_json(&out);
+    let rows = v.as_array().expect("an array");
+    assert_eq!(rows.len(), 1, "{v}");
+    assert_eq!(rows[0]["problem"], "2d_gcs");
+    assert_eq!(rows[0]["status"], "solved");
+    assert!((num(&rows[0]["cost"], "cost") - EXAMPLE_COST).abs() < 1e-3, "{v}");
+    let totals = rows[0]["totals_s"].as_array().expect("totals");
+    assert_eq!(totals.len(), 3, "{v}");
+    assert!(totals.iter().all(|t| t.as_f64().is_some_and(|t| t > 0.0)), "{v}");
+
+    // An unwritable JSON path is an error after the table.
+    let r = run([
+        OsStr::new("bench"),
+        example_path().as_os_str(),
+        OsStr::new("--reps"),
+        OsStr::new("1"),
+        OsStr::new("--json"),
+        s.path("missing/dir/bench.json").as_os_str(),
+    ]);
+    r.assert_code(EXIT_BAD_INPUT).stderr_has(&["cannot write"]);
+}
