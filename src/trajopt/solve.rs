@@ -305,6 +305,32 @@ fn plan_whole(
     })
 }
 
+/// The restrictions of `paths`, in parallel, reusing `guessed` where it is one of them. The
+/// longest paths start first, one path per task: with two cores and four paths of 7-10
+/// vertices, splitting the list in halves left one core idle for up to 2.4 ms on `2d_gcs`.
+fn solve_restrictions(
+    g: &crate::gcs::Graph,
+    paths: &[Vec<usize>],
+    guessed: Option<&Restriction>,
+    settings: &ConicSettings,
+) -> Vec<Restriction> {
+    let mut order: Vec<usize> = (0..paths.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(paths[i].len()));
+    let mut solved: Vec<(usize, Restriction)> = order
+        .par_iter()
+        .with_max_len(1)
+        .map(|&i| {
+            let r = match guessed {
+                Some(r) if r.edges == paths[i] => r.clone(),
+                _ => solve_restriction(g, &paths[i], settings),
+            };
+            (i, r)
+        })
+        .collect();
+    solved.sort_by_key(|(i, _)| *i);
+    solved.into_iter().map(|(_, r)| r).collect()
+}
+
 /// The restrictions' solver settings.
 fn restriction_settings(
     problem: &Problem,
@@ -422,13 +448,7 @@ fn plan_graph(
             .collect();
     stats.rounding_draw_s = t_draw.elapsed().as_secs_f64();
     stats.guess_reused = guessed.as_ref().is_some_and(|r| paths.contains(&r.edges));
-    let restrictions: Vec<Restriction> = paths
-        .par_iter()
-        .map(|p| match &guessed {
-            Some(r) if &r.edges == p => r.clone(),
-            _ => solve_restriction(g, p, &restriction_settings()),
-        })
-        .collect();
+    let restrictions = solve_restrictions(g, &paths, guessed.as_ref(), &restriction_settings());
     timing.rounding = t2.elapsed().as_secs_f64();
     stats.restriction_solver_s = restrictions.iter().map(|r| r.solution.solve_time_s).sum();
 
