@@ -819,18 +819,18 @@ fn strict_turns_a_checker_rejection_into_exit_4() {
     assert!(h >= 2.0 * 0.8f64.sqrt() - 1e-6, "duration {h} is below the rest-to-rest minimum");
 }
 
+/// `bench PROBLEM --reps REPS --json OUT` on the bundled example.
+fn bench_json(reps: &str, out: &Path) -> Run {
+    run([OsStr::new("bench"), example_path().as_os_str(), OsStr::new("--reps"), OsStr::new(reps)]
+        .into_iter()
+        .chain([OsStr::new("--json"), out.as_os_str()]))
+}
+
 #[test]
 fn bench_writes_every_repetition_as_json() {
     let s = Scratch::new("bench_json");
     let out = s.path("bench.json");
-    let r = run([
-        OsStr::new("bench"),
-        example_path().as_os_str(),
-        OsStr::new("--reps"),
-        OsStr::new("3"),
-        OsStr::new("--json"),
-        out.as_os_str(),
-    ]);
+    let r = bench_json("3", &out);
     r.assert_code(EXIT_OK);
     assert!(r.stdout.contains("| 2d_gcs |"), "stdout: {}", r.stdout);
     let v = read_json(&out);
@@ -844,13 +844,7 @@ fn bench_writes_every_repetition_as_json() {
     assert!(totals.iter().all(|t| t.as_f64().is_some_and(|t| t > 0.0)), "{v}");
 
     // An unwritable JSON path is an error after the table.
-    let r = run([
-        OsStr::new("bench"),
-        example_path().as_os_str(),
-        OsStr::new("--reps"),
-        OsStr::new("1"),
-        OsStr::new("--json"),
-        s.path("missing/dir/bench.json").as_os_str(),
-    ]);
-    r.assert_code(EXIT_BAD_INPUT).stderr_has(&["cannot write"]);
+    bench_json("1", &s.path("missing/dir/bench.json"))
+        .assert_code(EXIT_BAD_INPUT)
+        .stderr_has(&["cannot write"]);
 }
