@@ -53,8 +53,8 @@ pub fn refine_alone(
 
 type RefineFn<'a> = dyn Fn(usize, &dyn Fn() -> f64) -> Refined + Sync + 'a;
 
-/// The `tighten` run of candidate `i` from its first result; `None` when the time left is
-/// too short for it.
+/// The `tighten` run of candidate `i` from its first result; `None` without `tighten`
+/// settings or when the time left is too short for it.
 type TightenFn<'a> = dyn Fn(usize, &Refined) -> Option<Refined> + Sync + 'a;
 
 /// Refines the solved paths `paths` (vertices and warm-start values, convex restriction costs
@@ -96,8 +96,7 @@ pub fn refine_all(
     leads.extend(guess.filter(|g| !leads.contains(g)));
     let started = lead.and_then(|l| Some((l.index, l.started?)));
     let tighten = |i: usize, prev: &Refined| tighten_one(&ctx, paths[i].0, prev, settings, start);
-    let early_tighten = settings.tighten.is_some().then_some(&tighten as &TightenFn);
-    let (mut out, early) = run(paths.len(), &first, &leads, started, &refine, early_tighten);
+    let (mut out, early) = run(paths.len(), &first, &leads, started, &refine, Some(&tighten));
     // None of the first tier feasible: refine the rest too.
     if !out.iter().flatten().any(|r| r.feasible) {
         let leads: Vec<usize> = rest.iter().take(LEADS).copied().collect();
@@ -120,7 +119,7 @@ pub fn refine_all(
             })
         })
         .collect();
-    tighten_best(settings, &tighten, early, &mut out);
+    tighten_best(&tighten, early, &mut out);
     out
 }
 
@@ -144,30 +143,23 @@ fn run(
         lock()[i] = Some(r);
         ready.notify_all();
     };
+    let all_leads_done = |g: &[Option<Refined>]| leads.iter().all(|&l| g[l].is_some());
+    // The feasible lead of least objective.
+    let best_lead = |g: &[Option<Refined>]| {
+        let feasible = leads.iter().filter_map(|&l| Some((l, g[l].as_ref()?))).filter(|(_, r)| r.feasible);
+        feasible.min_by(|a, b| a.1.objective.total_cmp(&b.1.objective)).map(|(l, r)| (l, r.clone()))
+    };
     let lead_best = OnceLock::new();
     let wait_for_leads = || {
         *lead_best.get_or_init(|| {
             let mut g = lock();
-            while leads.iter().any(|&l| g[l].is_none()) {
+            while !all_leads_done(&g) {
                 g = ready.wait(g).unwrap_or_else(|e| e.into_inner());
             }
-            leads
-                .iter()
-                .filter_map(|&l| g[l].as_ref())
-                .filter(|r| r.feasible)
-                .map(|r| r.objective)
-                .fold(f64::INFINITY, f64::min)
+            best_lead(&g).map_or(f64::INFINITY, |(_, r)| r.objective)
         })
     };
     let never = || f64::INFINITY;
-    // Once every lead is done: the feasible lead of least objective, and a copy of its result.
-    let best_feasible_lead = |g: &[Option<Refined>]| -> Option<(usize, Refined)> {
-        if leads.iter().any(|&l| g[l].is_none()) {
-            return None;
-        }
-        let feasible = leads.iter().filter_map(|&l| Some((l, g[l].as_ref()?))).filter(|(_, r)| r.feasible);
-        feasible.min_by(|a, b| a.1.objective.total_cmp(&b.1.objective)).map(|(l, r)| (l, r.clone()))
-    };
     let (early_claimed, early) = (AtomicBool::new(false), Mutex::new(None));
     // Queue positions: the lead refined elsewhere, the other leads, then the rest.
     let mut queue: Vec<usize> = started.iter().map(|s| s.0).collect();
@@ -209,7 +201,14 @@ fn run(
                 store(i, r);
                 if let Some(t) = tighten.filter(|_| leads.contains(&i)) {
                     // The core is still held: the best lead's tightening is the critical path.
-                    let best = best_feasible_lead(&lock());
+                    let best = {
+                        let g = lock();
+                        if all_leads_done(&g) {
+                            best_lead(&g)
+                        } else {
+                            None
+                        }
+                    };
                     if let Some((b, prev)) = best.filter(|_| !early_claimed.swap(true, Ordering::AcqRel)) {
                         if let Some(r) = t(b, &prev) {
                             *early.lock().unwrap_or_else(|e| e.into_inner()) = Some((b, r));
@@ -290,15 +289,7 @@ impl Cores {
 ///
 /// `early` is a tightening already made (of the best lead, by [`run`]): reused when the same
 /// candidate's turn comes, so the result is the same as without it.
-fn tighten_best(
-    settings: &RefineSettings,
-    tighten: &TightenFn,
-    mut early: Option<(usize, Refined)>,
-    out: &mut [Refined],
-) {
-    if settings.tighten.is_none() {
-        return;
-    }
+fn tighten_best(tighten: &TightenFn, mut early: Option<(usize, Refined)>, out: &mut [Refined]) {
     let usable = |r: &Refined| r.finished && r.violation.is_finite() && !r.values.is_empty();
     let min_by = |keep: &dyn Fn(&Refined) -> bool, key: fn(&Refined) -> f64| {
         (0..out.len()).filter(|&i| keep(&out[i])).min_by(|&a, &b| key(&out[a]).total_cmp(&key(&out[b])))
@@ -367,6 +358,13 @@ mod tests {
         order.lock().expect("lock").push(k);
     }
 
+    /// `free` cores with position 0 holding one, and an empty record of who got one.
+    fn held(free: usize) -> (Cores, Mutex<Vec<usize>>) {
+        let cores = Cores::new(free);
+        cores.acquire(0);
+        (cores, Mutex::new(Vec::new()))
+    }
+
     /// A finished candidate result with objective `objective`.
     fn result(feasible: bool, objective: f64) -> Refined {
         Refined {
@@ -380,7 +378,6 @@ mod tests {
 
     #[test]
     fn an_early_tightening_is_used_only_for_the_candidate_it_was_made_for() {
-        let settings = RefineSettings::default();
         let calls = Mutex::new(Vec::new());
         let tighten = |i: usize, prev: &Refined| {
             calls.lock().expect("lock").push(i);
@@ -388,13 +385,13 @@ mod tests {
         };
         // Candidate 1 is the best feasible: an early tightening of candidate 0 is not used.
         let mut out = vec![result(true, 10.0), result(true, 9.0)];
-        tighten_best(&settings, &tighten, Some((0, result(true, 2.0))), &mut out);
+        tighten_best(&tighten, Some((0, result(true, 2.0))), &mut out);
         assert_eq!(*calls.lock().expect("lock"), vec![1]);
         assert_eq!((out[0].objective, out[1].objective), (10.0, 8.0));
         // An early tightening of candidate 1 is used instead of tightening it again.
         calls.lock().expect("lock").clear();
         let mut out = vec![result(true, 10.0), result(true, 9.0)];
-        tighten_best(&settings, &tighten, Some((1, result(true, 7.5))), &mut out);
+        tighten_best(&tighten, Some((1, result(true, 7.5))), &mut out);
         assert!(calls.lock().expect("lock").is_empty());
         assert_eq!(out[1].objective, 7.5);
     }
@@ -402,9 +399,7 @@ mod tests {
     #[test]
     fn cores_go_to_queue_positions_in_order() {
         // One core, taken by position 0; positions 3, 1, 2 arrive in that order.
-        let cores = Cores::new(1);
-        cores.acquire(0);
-        let order = Mutex::new(Vec::new());
+        let (cores, order) = held(1);
         std::thread::scope(|s| {
             for k in [3, 1, 2] {
                 let (cores, order) = (&cores, &order);
@@ -424,9 +419,7 @@ mod tests {
     #[test]
     fn a_later_position_does_not_overtake_one_not_yet_arrived() {
         // Two cores, one free: position 2 arrives first but must leave it to position 1.
-        let cores = Cores::new(2);
-        cores.acquire(0);
-        let order = Mutex::new(Vec::new());
+        let (cores, order) = held(2);
         std::thread::scope(|s| {
             let (c, o) = (&cores, &order);
             s.spawn(move || take(c, o, 2));

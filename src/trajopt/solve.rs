@@ -16,7 +16,7 @@ use crate::bezier::BezierCurve;
 use crate::conic::{ConicSettings, ConicStatus};
 use crate::gcs::{
     improve_path, path_vertices, round_paths_with_costs, solve_relaxation, solve_restriction, Formulation,
-    RelaxationSettings, Restriction, RoundingSettings,
+    Graph, RelaxationSettings, Restriction, RoundingSettings,
 };
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -309,7 +309,7 @@ fn plan_whole(
 /// longest paths start first, one path per task: with two cores and four paths of 7-10
 /// vertices, splitting the list in halves left one core idle for up to 2.4 ms on `2d_gcs`.
 fn solve_restrictions(
-    g: &crate::gcs::Graph,
+    g: &Graph,
     paths: &[Vec<usize>],
     guessed: Option<&Restriction>,
     settings: &ConicSettings,
