@@ -133,6 +133,12 @@ pub struct ScpSettings {
     pub time_limit_s: f64,
     /// Try a second-order correction before rejecting a step (default true).
     pub second_order_correction: bool,
+    /// A run that already holds a feasible point stops (status `SolverFailed`, that point
+    /// returned) after this many convex models in a row that could not be solved, each at a
+    /// smaller trust size (default 2; `usize::MAX`: shrink down to `trust_min`). Models near
+    /// a C⁴-continuous optimum are badly conditioned: on `uav_ngcs` the last models failed at
+    /// every trust size from 0.5 down to 3e-6, 12 failed models and 70 ms for nothing.
+    pub failures_with_feasible: usize,
     /// Weight of a proximal term `w·|f(x₀)|·Σ((x − x̄)/scale)²` on the variables of
     /// [`NonlinearProgram::proximal_scales`], added to the models once the objective has
     /// settled with the violation below 1e-2 (default 0: none). Without it the models are
@@ -164,6 +170,7 @@ impl Default for ScpSettings {
             penalty_max: 1e8,
             time_limit_s: f64::INFINITY,
             second_order_correction: true,
+            failures_with_feasible: 2,
             tail_proximal: 0.0,
             conic: ConicSettings {
                 tol_gap_abs: 1e-9,
@@ -406,6 +413,8 @@ pub fn solve_scp_with(
     // Once a subproblem without iterative refinement is troubled, the rest of the run refines.
     let mut troubled = false;
     let mut tail = false;
+    // Convex models in a row that could not be solved.
+    let mut failures = 0;
     let note_feasible = |x: &[f64], ev: &Eval, best: &mut Option<(Vec<f64>, f64, f64)>| {
         if ev.max_violation <= s.violation_tol && best.as_ref().is_none_or(|b| ev.objective < b.1) {
             *best = Some((x.to_vec(), ev.objective, ev.max_violation));
@@ -431,12 +440,14 @@ pub fn solve_scp_with(
         let params = ModelParams { trust, mu, prox, settings: &conic };
         let Some(step) = solve_lazily(p, &x, &ev, &params, &mut iterations) else {
             troubled = true;
+            failures += 1;
             trust *= s.trust_shrink;
-            if trust < s.trust_min {
+            if trust < s.trust_min || (best.is_some() && failures >= s.failures_with_feasible) {
                 break ScpStatus::SolverFailed;
             }
             continue;
         };
+        failures = 0;
         conic_iterations += step.conic_iterations;
         troubled |= step.troubled;
         let (xn, model, its) = (step.x, step.model, step.conic_iterations);
@@ -644,5 +655,47 @@ mod tests {
         let r = solve_scp(&mut Cubic, &[9.0], &ScpSettings::default());
         assert_eq!(r.status, ScpStatus::Converged, "{r:?}");
         assert!((r.x[0] - 2.0).abs() < 1e-6, "{:?}", r.x);
+    }
+
+    /// The circle's problem, but every convex model carries a non-finite coefficient, so no
+    /// model can be solved (the start is feasible: on the circle).
+    struct Unsolvable;
+
+    impl NonlinearProgram for Unsolvable {
+        fn num_vars(&self) -> usize {
+            Circle.num_vars()
+        }
+        fn emit_convex(&self, prog: &mut ConicProgram, first: Var) {
+            Circle.emit_convex(prog, first);
+            prog.add_linear_cost(first, f64::NAN);
+        }
+        fn objective(&self, x: &[f64]) -> f64 {
+            Circle.objective(x)
+        }
+        fn linearize(&self, x: &[f64], rows: &mut Vec<LinearizedRow>) {
+            Circle.linearize(x, rows);
+        }
+        fn trust_radii(&self, x: &[f64]) -> Vec<(usize, f64)> {
+            Circle.trust_radii(x)
+        }
+    }
+
+    #[test]
+    fn a_feasible_run_stops_after_a_few_failed_models() {
+        let start = [0.6, 0.8];
+        let s = ScpSettings::default();
+        let r = solve_scp(&mut Unsolvable, &start, &s);
+        assert_eq!(r.status, ScpStatus::SolverFailed, "{r:?}");
+        assert_eq!(r.iterations, s.failures_with_feasible, "{r:?}");
+        assert_eq!(r.x, start.to_vec(), "the feasible start is returned");
+        // Without the limit the trust region shrinks down to trust_min first.
+        let all = ScpSettings { failures_with_feasible: usize::MAX, ..s.clone() };
+        let r = solve_scp(&mut Unsolvable, &start, &all);
+        let shrinks = (s.trust_min / s.trust_init).ln() / s.trust_shrink.ln();
+        assert_eq!(r.iterations, shrinks.floor() as usize + 1, "{r:?}");
+        // An infeasible start has no point to fall back on: the limit does not apply.
+        let r = solve_scp(&mut Unsolvable, &[2.0, 0.0], &s);
+        assert_eq!(r.status, ScpStatus::SolverFailed);
+        assert!(r.iterations > s.failures_with_feasible, "{r:?}");
     }
 }
