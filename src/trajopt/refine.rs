@@ -401,8 +401,12 @@ pub struct RefineSettings {
     /// A candidate's SCP stops once it is nearly feasible (violation ≤ `abandon_violation`)
     /// with an objective more than this fraction above the best lead candidate (see
     /// [`candidates`](super::candidates); default 0.02; infinity: never): the guessed path and
-    /// the cheapest by convex cost, likely winners; nearly feasible iterates cost less than
-    /// the point they lead to (a violated bound or continuity row lets the trajectory be faster).
+    /// the cheapest by convex cost, likely winners. A heuristic, not a bound: while the
+    /// objective still falls from the slower convex warm start, a nearly feasible iterate can
+    /// cost more than the point it leads to (measured on the leads, which are never abandoned:
+    /// 53 % above their end at violation 0.12 on `2d_multi`, 10 % at 0.04 on `2d_ngcs`, 7 % at
+    /// 0.0013), so a winner that is not a lead could be lost (on the 2-D and UAV benchmarks
+    /// every winner is a lead).
     pub abandon_margin: f64,
     /// Largest (scaled) violation at which a candidate may be abandoned (default 0.1: on
     /// `2d_ngcs` the losing candidates hover at 0.02-0.08 with objectives 6-15 % above the best
