@@ -133,7 +133,7 @@ pub struct ScpSettings {
     pub time_limit_s: f64,
     /// Try a second-order correction before rejecting a step (default true).
     pub second_order_correction: bool,
-    /// A run that already holds a feasible point stops (status `SolverFailed`, that point
+    /// A run that already holds a feasible point stops (status `Stalled`, that point
     /// returned) after this many convex models in a row that could not be solved, each at a
     /// smaller trust size (default 2; `usize::MAX`: shrink down to `trust_min`). Models near
     /// a C⁴-continuous optimum are badly conditioned: on `uav_ngcs` the last models failed at
@@ -196,6 +196,9 @@ pub enum ScpStatus {
     TimeLimit,
     /// A convex subproblem could not be solved at any trust size.
     SolverFailed,
+    /// Convex subproblems failed `failures_with_feasible` times in a row after a feasible
+    /// point was found; that point is returned.
+    Stalled,
     /// The caller's `abandon` test said the run cannot win (see [`solve_scp_with`]).
     Abandoned,
 }
@@ -442,7 +445,10 @@ pub fn solve_scp_with(
             troubled = true;
             failures += 1;
             trust *= s.trust_shrink;
-            if trust < s.trust_min || (best.is_some() && failures >= s.failures_with_feasible) {
+            if best.is_some() && failures >= s.failures_with_feasible {
+                break ScpStatus::Stalled;
+            }
+            if trust < s.trust_min {
                 break ScpStatus::SolverFailed;
             }
             continue;
@@ -685,7 +691,7 @@ mod tests {
         let start = [0.6, 0.8];
         let s = ScpSettings::default();
         let r = solve_scp(&mut Unsolvable, &start, &s);
-        assert_eq!(r.status, ScpStatus::SolverFailed, "{r:?}");
+        assert_eq!(r.status, ScpStatus::Stalled, "{r:?}");
         assert_eq!(r.iterations, s.failures_with_feasible, "{r:?}");
         assert_eq!(r.x, start.to_vec(), "the feasible start is returned");
         // Without the limit the trust region shrinks down to trust_min first.
