@@ -1,12 +1,10 @@
 //! The relaxation formulations and the lazily added interior rows give valid bounds and
 //! the same trajectories as the full programs.
 
-use gcs_planner::gcs::{solve_relaxation, solve_restriction, Formulation, Graph, RelaxationSettings};
+use gcs_planner::gcs::{solve_relaxation, Formulation, RelaxationSettings};
 use gcs_planner::geometry::{ConvexSet, HPolytope};
 use gcs_planner::io::read_problem_file;
-use gcs_planner::trajopt::transcribe::{
-    transcribe, transcribe_with, IntersectionCache, TranscriptionSettings,
-};
+use gcs_planner::trajopt::transcribe::transcribe;
 use gcs_planner::trajopt::{
     plan, Bounds, Connection, CostWeights, EdgeRule, PlanStatus, PlannerSettings, Problem, SolverOptions,
     Subgraph,
@@ -96,7 +94,6 @@ fn interior_rows_left_to_the_restriction_give_the_same_plan() {
     let run = |min_faces| {
         let mut s = PlannerSettings::default();
         s.transcription.interior_rows_min_faces = min_faces;
-        s.transcription.lazy_interior_rows = false;
         let r = plan(&p, &s);
         assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.error);
         assert!(r.check.as_ref().expect("check").passed, "{:?}", r.check);
@@ -107,106 +104,6 @@ fn interior_rows_left_to_the_restriction_give_the_same_plan() {
     assert!((full_cost - lazy_cost).abs() <= 1e-5 * full_cost, "{full_cost} vs {lazy_cost}");
     assert!(lazy_bound <= full_bound + 1e-5, "the looser relaxation's bound {lazy_bound} > {full_bound}");
     assert!(lazy_bound <= lazy_cost * (1.0 + 1e-5));
-}
-
-/// An axis-aligned rectangle as a 4-face H-polytope (not a box: boxes keep their rows).
-fn rectangle(lo: [f64; 2], hi: [f64; 2]) -> ConvexSet {
-    let a = DMatrix::from_row_slice(4, 2, &[1.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, -1.0]);
-    let b = DVector::from_vec(vec![hi[0], -lo[0], hi[1], -lo[1]]);
-    ConvexSet::HPolytope(HPolytope::new(a, b).expect("valid rectangle"))
-}
-
-/// An L-shaped corridor of two thin rectangles, C² inside, at rest at both ends: the turn
-/// makes the interior control points near the joint leave their rectangles unless kept in.
-fn corridor() -> Problem {
-    let regions = vec![rectangle([0.0, 0.0], [3.0, 0.4]), rectangle([2.6, 0.0], [3.0, 3.0])];
-    let point = |x: f64, y: f64| ConvexSet::Point(DVector::from_vec(vec![x, y]));
-    let conn = |from, to| Connection {
-        from,
-        to,
-        zero_derivatives: 1,
-        subspace: None,
-        velocity_bounds: None,
-        continuity_order: 0,
-    };
-    let mut free = subgraph("free", 5, regions);
-    free.continuity_order = 2;
-    Problem {
-        dimension: 2,
-        subgraphs: vec![
-            subgraph("start", 0, vec![point(0.2, 0.2)]),
-            free,
-            subgraph("goal", 0, vec![point(2.8, 2.8)]),
-        ],
-        connections: vec![conn(0, 1), conn(1, 2)],
-        source: 0,
-        target: 2,
-        obstacles: Vec::new(),
-        min_distance: 0.0,
-        sample_step: None,
-        solver: SolverOptions::default(),
-        robot: None,
-    }
-}
-
-#[test]
-fn interior_rows_lazy_in_the_restriction_only_keep_the_relaxation_and_the_plan() {
-    let p = corridor();
-    let run = |lazy| {
-        let mut s = PlannerSettings::default();
-        s.transcription.lazy_interior_rows = lazy;
-        let r = plan(&p, &s);
-        assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.error);
-        assert!(r.check.as_ref().expect("check").passed, "{:?}", r.check);
-        (r.cost.expect("cost"), r.relaxation_cost.expect("bound"), r.path)
-    };
-    let (full_cost, full_bound, full_path) = run(false);
-    let (lazy_cost, lazy_bound, lazy_path) = run(true);
-    assert_eq!(full_path, lazy_path);
-    assert!((full_cost - lazy_cost).abs() <= 1e-5 * full_cost, "{full_cost} vs {lazy_cost}");
-    // The same relaxation (its rows in another order).
-    assert!((full_bound - lazy_bound).abs() <= 1e-6 * full_bound, "{full_bound} vs {lazy_bound}");
-    // Every path's restriction is the same with the rows added lazily, and on some path the
-    // first solve put an interior control point outside its region (a second solve was made).
-    let transcribed = |lazy| {
-        let s = TranscriptionSettings { lazy_interior_rows: lazy, ..TranscriptionSettings::default() };
-        transcribe_with(&p, &s, &IntersectionCache::default()).expect("transcription")
-    };
-    let (full, lazy) = (transcribed(false), transcribed(true));
-    let settings = PlannerSettings::default().restriction;
-    let mut most_solves = 0;
-    for path in all_paths(&lazy.graph, lazy.source, lazy.target) {
-        let a = solve_restriction(&full.graph, &path, &settings);
-        let b = solve_restriction(&lazy.graph, &path, &settings);
-        assert!(a.solution.is_solved() && b.solution.is_solved(), "{path:?}");
-        assert!((a.cost - b.cost).abs() <= 1e-5 * a.cost, "{path:?}: {} vs {}", a.cost, b.cost);
-        assert_eq!(a.solves, 1, "{path:?}");
-        most_solves = most_solves.max(b.solves);
-    }
-    assert!(most_solves > 1, "no lazy row was ever needed: the test does not exercise them");
-}
-
-/// Every simple source-target path of `g`, as edges.
-fn all_paths(g: &Graph, source: usize, target: usize) -> Vec<Vec<usize>> {
-    fn walk(g: &Graph, at: usize, target: usize, path: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
-        if at == target {
-            out.push(path.clone());
-            return;
-        }
-        for (e, edge) in g.edges.iter().enumerate() {
-            let seen = path.iter().any(|&p| g.edges[p].u == edge.v) || edge.v == g.edges[path[0]].u;
-            if edge.u == at && !seen {
-                path.push(e);
-                walk(g, edge.v, target, path, out);
-                path.pop();
-            }
-        }
-    }
-    let mut out = Vec::new();
-    for (e, edge) in g.edges.iter().enumerate().filter(|(_, edge)| edge.u == source) {
-        walk(g, edge.v, target, &mut vec![e], &mut out);
-    }
-    out
 }
 
 #[test]

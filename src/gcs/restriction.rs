@@ -21,10 +21,8 @@ pub struct Restriction {
     pub values: Vec<Vec<f64>>,
     /// Wall time of build and solve, in seconds.
     pub time_s: f64,
-    /// The solver's report (of the last solve).
+    /// The solver's report.
     pub solution: ConicSolution,
-    /// Convex solves made: more than one when lazily added constraints were violated.
-    pub solves: usize,
 }
 
 /// Vertices visited by a path given as edges (source first).
@@ -95,12 +93,11 @@ pub fn solve_restriction(graph: &Graph, edges: &[EdgeId], settings: &ConicSettin
     let mut included: Vec<Vec<bool>> =
         vertices.iter().map(|&v| vec![false; graph.vertices[v].restriction_only.len()]).collect();
     let lazy_rounds = if included.iter().all(|c| c.is_empty()) { 0 } else { 8 };
-    let (mut round, mut solves) = (0, 0);
+    let mut round = 0;
     let (solution, offsets) = loop {
         let all = round >= lazy_rounds;
         let (prog, offsets) = build_restriction_lazy(graph, edges, (!all).then_some(&included[..]));
         let solution = prog.solve(settings);
-        solves += 1;
         // A subset of the constraints that is infeasible proves the whole program infeasible;
         // an unbounded subset proves nothing, so then every constraint goes in.
         if !all && solution.status == crate::conic::ConicStatus::Unbounded {
@@ -145,7 +142,6 @@ pub fn solve_restriction(graph: &Graph, edges: &[EdgeId], settings: &ConicSettin
         values,
         time_s: t0.elapsed().as_secs_f64(),
         solution,
-        solves,
     }
 }
 

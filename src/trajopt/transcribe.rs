@@ -64,20 +64,17 @@ fn region_vertex(
         ConvexSet::HPolytope(h) => h.num_faces(),
         _ => 0,
     };
-    let (mut constraints, mut restriction_only, mut relaxation_only) = (Vec::new(), Vec::new(), Vec::new());
-    let lazy_interior = opts.lazy_interior_rows && g.derivative_bounds.is_empty();
+    let (mut constraints, mut restriction_only) = (Vec::new(), Vec::new());
     for k in 0..=l.order {
         let rows = cons::point_in_set(region, |j| l.r(k, j));
         let interior = k > 0 && k < l.order;
         if interior && faces >= opts.interior_rows_min_faces {
             restriction_only.extend(rows);
-        } else if interior && lazy_interior {
-            relaxation_only.extend(rows.iter().cloned());
-            restriction_only.extend(rows);
         } else {
             constraints.extend(rows);
         }
     }
+    let mut relaxation_only = Vec::new();
     if l.has_h() {
         constraints.push(cons::duration_bounds(&l, g.h_min, g.h_max));
         if let Some(v) = &g.velocity_bounds {
@@ -144,20 +141,11 @@ pub struct TranscriptionSettings {
     /// threefold with the same result; 2-D/3-D polygons and boxes keep every row).
     /// `usize::MAX` turns it off.
     pub interior_rows_min_faces: usize,
-    /// In subgraphs without derivative bounds, the interior control points' region rows of
-    /// the other regions too enter the restrictions lazily, while the relaxation keeps them,
-    /// so the relaxation and the rounded paths stay the same (default true). On the convex
-    /// benchmarks no lazy row was ever needed: `2d_gcs`'s restrictions shrink from 670-760
-    /// rows to 490-550 and take 8-12 instead of 15-17 interior-point iterations (the plan 6
-    /// instead of 8 ms), `uav_gcs` and `7d_boxes` 72 and 67 instead of 91 and 99 iterations
-    /// in all, same costs. With derivative bounds the h0 surrogate lets interior points leave
-    /// their regions: on `2d_ngcs` the restrictions then took 15 solves instead of 6.
-    pub lazy_interior_rows: bool,
 }
 
 impl Default for TranscriptionSettings {
     fn default() -> Self {
-        Self { interior_rows_min_faces: 16, lazy_interior_rows: true }
+        Self { interior_rows_min_faces: 16 }
     }
 }
 
