@@ -201,14 +201,7 @@ fn run(
                 store(i, r);
                 if let Some(t) = tighten.filter(|_| leads.contains(&i)) {
                     // The core is still held: the best lead's tightening is the critical path.
-                    let best = {
-                        let g = lock();
-                        if all_leads_done(&g) {
-                            best_lead(&g)
-                        } else {
-                            None
-                        }
-                    };
+                    let best = Some(lock()).filter(|g| all_leads_done(g)).and_then(|g| best_lead(&g));
                     if let Some((b, prev)) = best.filter(|_| !early_claimed.swap(true, Ordering::AcqRel)) {
                         if let Some(r) = t(b, &prev) {
                             *early.lock().unwrap_or_else(|e| e.into_inner()) = Some((b, r));
