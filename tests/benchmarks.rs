@@ -113,15 +113,18 @@ fn local_search_improves_the_rounded_path_on_7d_boxes() {
 fn the_guessed_path_changes_nothing_but_the_work() {
     // Beside the relaxation a guessed path's restriction is solved; when the rounding draws
     // that path it is reused. Candidates, costs and the trajectory must be those without it.
-    for name in ["2d_gcs", "uav_gcs"] {
+    for name in ["2d_gcs", "uav_gcs", "7d_boxes"] {
         let Some(path) = shared(&format!("{name}.json")) else { continue };
         let problem = read_problem_file(&path).expect("benchmark parses");
         let on = plan(&problem, &PlannerSettings::default());
         let off = plan(&problem, &PlannerSettings { speculate: false, ..PlannerSettings::default() });
         if rayon::current_num_threads() > 1 {
             assert!(on.stats.guess_reused, "{name}: the guess is one of the rounded paths");
+            let drawn = on.candidates.len();
+            assert!((1..=drawn).contains(&on.stats.restrictions_reused), "{name}: {:?}", on.stats);
         }
         assert!(!off.stats.guess_reused);
+        assert_eq!(off.stats.restrictions_reused, 0);
         assert_eq!(on.status, PlanStatus::Solved, "{name}: {:?}", on.error);
         assert_eq!(on.path, off.path, "{name}");
         assert_eq!(on.cost, off.cost, "{name}");

@@ -10,4 +10,4 @@ mod program;
 mod solve;
 
 pub use program::{ConicProgram, Term, Var};
-pub use solve::{ConicSettings, ConicSolution, ConicStatus};
+pub use solve::{AbortFlag, ConicSettings, ConicSolution, ConicStatus};

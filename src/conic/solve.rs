@@ -3,7 +3,34 @@
 use super::program::{ConeKind, ConicProgram};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
+
+/// A flag that stops a solve under way: once [`raise`](AbortFlag::raise)d, the solve ends at
+/// its next interior-point iteration with status [`ConicStatus::Limit`] (raw status
+/// `CallbackTerminated`). Clones share the flag.
+#[derive(Debug, Clone, Default)]
+pub struct AbortFlag(Arc<AtomicBool>);
+
+impl AbortFlag {
+    /// Asks every solve holding this flag to stop.
+    pub fn raise(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether the flag has been raised.
+    pub fn is_raised(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+impl PartialEq for AbortFlag {
+    /// Two flags are equal when they are the same flag.
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
 
 /// Solver settings. The defaults are chosen for GCS relaxations and restrictions, where
 /// 1e-7 relative accuracy is ample (the rounding only needs flows to a few digits, and every
@@ -35,6 +62,8 @@ pub struct ConicSettings {
     /// triangular solve less per KKT solve); a solve that then fails or hits the iteration
     /// limit is repeated once with 10 steps.
     pub refinement_max_iter: u32,
+    /// Stops the solve when raised (default none).
+    pub abort: Option<AbortFlag>,
 }
 
 impl Default for ConicSettings {
@@ -50,6 +79,7 @@ impl Default for ConicSettings {
             accept_almost_solved: true,
             refinement_tol: 1e-10,
             refinement_max_iter: 10,
+            abort: None,
         }
     }
 }
@@ -202,7 +232,8 @@ impl ConicProgram {
         let first = self.solve_once(settings);
         let retry = settings.refinement_max_iter == 0
             && (first.status == ConicStatus::Failed
-                || (first.status == ConicStatus::Limit && first.raw_status != "MaxTime"));
+                || (first.status == ConicStatus::Limit
+                    && !matches!(first.raw_status.as_str(), "MaxTime" | "CallbackTerminated")));
         if !retry {
             return first;
         }
@@ -273,6 +304,10 @@ impl ConicProgram {
             Ok(s) => s,
             Err(e) => return fail(format!("solver setup: {e}"), assembly),
         };
+        if let Some(flag) = &settings.abort {
+            let flag = flag.clone();
+            solver.set_termination_callback(move |_| flag.is_raised());
+        }
         solver.solve();
         let sol = &solver.solution;
         tracing::trace!(
@@ -288,7 +323,9 @@ impl ConicProgram {
             SolverStatus::AlmostSolved if settings.accept_almost_solved => ConicStatus::Solved,
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => ConicStatus::Infeasible,
             SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => ConicStatus::Unbounded,
-            SolverStatus::MaxIterations | SolverStatus::MaxTime => ConicStatus::Limit,
+            SolverStatus::MaxIterations | SolverStatus::MaxTime | SolverStatus::CallbackTerminated => {
+                ConicStatus::Limit
+            }
             _ => ConicStatus::Failed,
         };
         ConicSolution {
@@ -415,6 +452,26 @@ mod tests {
         assert!(on.troubled && off.troubled);
         assert_eq!(on.iterations, 2, "with refinement: one solve");
         assert_eq!(off.iterations, 4, "without: the solve and its repeat");
+    }
+
+    #[test]
+    fn a_raised_abort_flag_stops_the_solve() {
+        // A raised flag ends the solve at once, with a limit and no repeat; an unraised one
+        // changes nothing.
+        let p = distance_to_half_plane();
+        let flag = AbortFlag::default();
+        let free = p.solve(&ConicSettings { abort: Some(flag.clone()), ..ConicSettings::default() });
+        assert_eq!(free.status, ConicStatus::Solved);
+        assert_eq!(free.x, p.solve(&ConicSettings::default()).x);
+        flag.raise();
+        for refinement_max_iter in [0, 10] {
+            let settings =
+                ConicSettings { abort: Some(flag.clone()), refinement_max_iter, ..ConicSettings::default() };
+            let stopped = p.solve(&settings);
+            assert_eq!(stopped.status, ConicStatus::Limit);
+            assert_eq!(stopped.raw_status, "CallbackTerminated");
+            assert!(stopped.iterations <= 1, "{} iterations", stopped.iterations);
+        }
     }
 
     #[test]

@@ -8,6 +8,7 @@
 //! paths at least as cheap as keeping the first distinct draws, and better on `7d_boxes`.
 
 use super::graph::{EdgeId, Graph, VertexId};
+use super::paths::shortest_path;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -99,66 +100,6 @@ pub fn round_paths_with_costs(
     first.extend(scored.into_iter().map(|(_, p)| p));
     first.truncate(settings.max_rounded_paths);
     first
-}
-
-/// Least-weight source–target path over the edges in `out_edges` (Dijkstra, weights ≥ 0;
-/// an edge of infinite weight is never taken).
-pub fn shortest_path(
-    graph: &Graph,
-    out_edges: &[Vec<EdgeId>],
-    source: VertexId,
-    target: VertexId,
-    w: impl Fn(EdgeId) -> f64,
-) -> Option<Vec<EdgeId>> {
-    use std::cmp::Reverse;
-    use std::collections::BinaryHeap;
-    let n = graph.vertices.len();
-    let mut dist = vec![f64::INFINITY; n];
-    let mut via: Vec<Option<EdgeId>> = vec![None; n];
-    let mut heap = BinaryHeap::new();
-    dist[source] = 0.0;
-    heap.push(Reverse((OrdF64(0.0), source)));
-    while let Some(Reverse((OrdF64(d), x))) = heap.pop() {
-        if d > dist[x] || x == target {
-            continue;
-        }
-        for &e in &out_edges[x] {
-            let y = graph.edges[e].v;
-            let nd = d + w(e);
-            if nd < dist[y] {
-                dist[y] = nd;
-                via[y] = Some(e);
-                heap.push(Reverse((OrdF64(nd), y)));
-            }
-        }
-    }
-    let mut path = Vec::new();
-    let mut at = target;
-    while at != source {
-        let e = via[at]?;
-        path.push(e);
-        at = graph.edges[e].u;
-        if path.len() > n {
-            return None;
-        }
-    }
-    path.reverse();
-    Some(path)
-}
-
-/// Total order on finite f64 for the heap.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct OrdF64(f64);
-impl Eq for OrdF64 {}
-impl PartialOrd for OrdF64 {
-    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for OrdF64 {
-    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&o.0)
-    }
 }
 
 /// One depth-first walk; random choices when `rng` is given, else greedy by flow.

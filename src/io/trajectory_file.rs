@@ -61,6 +61,7 @@ fn stats_json(s: &GraphStats) -> Value {
         "restriction_solver_s": s.restriction_solver_s,
         "rounding_draw_s": s.rounding_draw_s,
         "guess_reused": s.guess_reused,
+        "restrictions_reused": s.restrictions_reused,
         "scp_iterations": s.scp_iterations,
     })
 }

@@ -18,6 +18,7 @@ pub mod constraints;
 pub mod costs;
 pub mod decompose;
 pub mod layout;
+mod prefetch;
 pub mod refine;
 pub mod solve;
 mod speculate;

@@ -91,6 +91,9 @@ pub struct GraphStats {
     /// Whether the restriction of the path guessed beside the relaxation was one of the
     /// rounded paths, and so was not solved again.
     pub guess_reused: bool,
+    /// How many of the rounded paths' restrictions were started before the rounding, on a
+    /// spare core beside the relaxation, and so not solved again.
+    pub restrictions_reused: usize,
 }
 
 /// The result of planning.

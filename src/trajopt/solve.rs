@@ -4,6 +4,7 @@
 use super::candidates::{refine_all, Lead};
 use super::check::check_trajectory;
 use super::decompose::{series_stages, Stage};
+use super::prefetch::Prefetch;
 use super::problem::{Problem, RelaxationKind};
 use super::refine::RefineSettings;
 use super::result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
@@ -173,6 +174,7 @@ fn combine(stages: &[Stage], results: Vec<PlanResult>) -> PlanResult {
         out.stats.restriction_solver_s += r.stats.restriction_solver_s;
         out.stats.rounding_draw_s += r.stats.rounding_draw_s;
         out.stats.guess_reused |= r.stats.guess_reused;
+        out.stats.restrictions_reused += r.stats.restrictions_reused;
         for c in &r.candidates {
             let mut c = c.clone();
             c.path = map(s, &c.path);
@@ -291,14 +293,20 @@ fn plan_whole(
     let cancel = AtomicBool::new(false);
     // With a spare core, the restriction of a guessed path (and for nonlinear problems its
     // refinement) is solved beside the relaxation.
+    // For convex problems planned alone (not as one of the stages that share the cores), the
+    // restrictions of the few shortest paths through the regions' centers are solved there.
     let speculate = settings.speculate && rayon::current_num_threads() > 1;
+    let prefetch = speculate && !problem.solver.nonlinear && rayon::current_thread_index().is_none();
     std::thread::scope(|scope| {
-        let spec = speculate.then(|| {
+        let rs = restriction_settings(problem, settings, end);
+        let spec = (speculate && !prefetch).then(|| {
             let refine = problem.solver.nonlinear.then(|| nonlinear_settings(settings, end));
-            let rs = restriction_settings(problem, settings, end);
-            Speculation::start(scope, problem, &tr, &active, rs, refine, &cancel)
+            Speculation::start(scope, problem, &tr, &active, rs.clone(), refine, &cancel)
         });
-        let out = plan_graph(problem, settings, end, &tr, &active, (timing, stats), spec, &finish);
+        let k = problem.solver.max_rounded_paths;
+        let prefetch = prefetch.then(|| Prefetch::start(scope, problem, &tr, &active, rs, k));
+        let beside = (spec, prefetch);
+        let out = plan_graph(problem, settings, end, &tr, &active, (timing, stats), beside, &finish);
         // A speculative refinement still running is not wanted any more.
         cancel.store(true, Ordering::Relaxed);
         out
@@ -363,7 +371,7 @@ fn plan_graph(
     tr: &Transcription,
     active: &[bool],
     (mut timing, mut stats): (Timing, GraphStats),
-    spec: Option<Speculation>,
+    (spec, prefetch): (Option<Speculation>, Option<Prefetch>),
     finish: &dyn Fn(PlanResult, Timing, GraphStats) -> PlanResult,
 ) -> PlanResult {
     let g = &tr.graph;
@@ -447,8 +455,19 @@ fn plan_graph(
             .take(wanted)
             .collect();
     stats.rounding_draw_s = t_draw.elapsed().as_secs_f64();
-    stats.guess_reused = guessed.as_ref().is_some_and(|r| paths.contains(&r.edges));
-    let restrictions = solve_restrictions(g, &paths, guessed.as_ref(), &restriction_settings());
+    let restrictions = match &prefetch {
+        Some(prefetch) => {
+            let (restrictions, reused) = prefetch.restrictions(g, &paths, &restriction_settings());
+            stats.guess_reused = reused > 0;
+            stats.restrictions_reused = reused;
+            restrictions
+        }
+        None => {
+            stats.guess_reused = guessed.as_ref().is_some_and(|r| paths.contains(&r.edges));
+            stats.restrictions_reused = usize::from(stats.guess_reused);
+            solve_restrictions(g, &paths, guessed.as_ref(), &restriction_settings())
+        }
+    };
     timing.rounding = t2.elapsed().as_secs_f64();
     stats.restriction_solver_s = restrictions.iter().map(|r| r.solution.solve_time_s).sum();
 

@@ -10,7 +10,7 @@ use super::refine::{RefineSettings, Refined};
 use super::transcribe::{Transcription, VertexKind};
 use super::Problem;
 use crate::conic::ConicSettings;
-use crate::gcs::{shortest_path, solve_restriction, EdgeId, Restriction};
+use crate::gcs::{k_shortest_paths, solve_restriction, EdgeId, Restriction};
 use nalgebra::DVector;
 use std::collections::HashMap;
 use std::sync::atomic::AtomicBool;
@@ -70,6 +70,11 @@ impl<'s> Speculation<'s> {
 /// The least-length path over the `active` edges, where a vertex sits at its region's
 /// Chebyshev center and dummies add no length; `None` without centers or without a path.
 pub fn guess_path(problem: &Problem, tr: &Transcription, active: &[bool]) -> Option<Vec<EdgeId>> {
+    guess_paths(problem, tr, active, 1).into_iter().next()
+}
+
+/// The `k` least-length paths in the sense of [`guess_path`], least first.
+pub fn guess_paths(problem: &Problem, tr: &Transcription, active: &[bool], k: usize) -> Vec<Vec<EdgeId>> {
     let g = &tr.graph;
     let mut centers: HashMap<(usize, usize), Option<DVector<f64>>> = HashMap::new();
     let mut at: Vec<Option<DVector<f64>>> = Vec::with_capacity(g.vertices.len());
@@ -100,5 +105,5 @@ pub fn guess_path(problem: &Problem, tr: &Transcription, active: &[bool]) -> Opt
             _ => f64::INFINITY,
         }
     };
-    shortest_path(g, &out, tr.source, tr.target, weight)
+    k_shortest_paths(g, &out, tr.source, tr.target, k, weight)
 }

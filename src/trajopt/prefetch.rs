@@ -1,0 +1,211 @@
+//! Restrictions of likely paths, solved on a spare core while the relaxation runs (convex
+//! plans). The likely paths are the `k` shortest through the regions' Chebyshev centers
+//! ([`guess_paths`]); on `2d_gcs` they are exactly the five paths the rounding draws, on
+//! `uav_gcs` and `7d_boxes` three of the five are among the first eight.
+//!
+//! Once the rounding has drawn its paths, the spare thread and the planning thread (and on
+//! more than two cores, further workers) solve the drawn paths not solved yet; a
+//! speculative solve of a path that was not drawn is stopped. The results are those of
+//! solving every drawn path afresh: a restriction does not depend on the thread it runs on.
+
+use super::speculate::guess_paths;
+use super::transcribe::Transcription;
+use super::Problem;
+use crate::conic::{AbortFlag, ConicSettings};
+use crate::gcs::{path_vertices, solve_restriction, EdgeId, Graph, Restriction};
+use std::collections::{HashMap, HashSet, VecDeque};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::thread::{Scope, ScopedJoinHandle};
+
+/// Who solves a path: the spare thread, or a worker started after the draw.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Owner {
+    Spare,
+    Other,
+}
+
+/// The work of one plan's restrictions.
+#[derive(Default)]
+struct State {
+    /// Guessed paths not started yet (emptied by the draw).
+    guesses: VecDeque<Vec<EdgeId>>,
+    /// The drawn paths, once drawn.
+    wanted: Option<Vec<Vec<EdgeId>>>,
+    /// Drawn paths nobody has started.
+    queue: VecDeque<Vec<EdgeId>>,
+    /// Solves under way.
+    running: Vec<(Vec<EdgeId>, AbortFlag, Owner)>,
+    /// Finished solves that were not stopped.
+    done: HashMap<Vec<EdgeId>, Restriction>,
+    /// Paths started before the draw.
+    speculated: HashSet<Vec<EdgeId>>,
+}
+
+struct Shared {
+    state: Mutex<State>,
+    changed: Condvar,
+}
+
+impl Shared {
+    fn lock(&self) -> MutexGuard<'_, State> {
+        // A worker that panicked leaves consistent state behind (see `SpareGone`).
+        self.state.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Solves paths until none is left to start. Before the draw, `spare` takes guesses and
+    /// waits for the draw when they run out; other workers return when the queue is empty.
+    fn work(&self, g: &Graph, settings: &ConicSettings, owner: Owner) {
+        loop {
+            let mut st = self.lock();
+            let (path, flag) = loop {
+                if let Some(p) = st.queue.pop_front() {
+                    break (p, AbortFlag::default());
+                }
+                if owner == Owner::Other || st.wanted.is_some() {
+                    return;
+                }
+                if let Some(p) = st.guesses.pop_front() {
+                    st.speculated.insert(p.clone());
+                    break (p, AbortFlag::default());
+                }
+                st = self.changed.wait(st).unwrap_or_else(|p| p.into_inner());
+            };
+            st.running.push((path.clone(), flag.clone(), owner));
+            drop(st);
+            let s = ConicSettings { abort: Some(flag.clone()), ..settings.clone() };
+            let r = solve_restriction(g, &path, &s);
+            let mut st = self.lock();
+            st.running.retain(|(_, f, _)| *f != flag);
+            if !flag.is_raised() {
+                st.done.insert(path, r);
+            }
+            self.changed.notify_all();
+        }
+    }
+}
+
+/// Clears the spare thread's solves when it ends, even by a panic, so that nobody waits for
+/// them.
+struct SpareGone<'a>(&'a Shared);
+
+impl Drop for SpareGone<'_> {
+    fn drop(&mut self) {
+        let mut st = self.0.lock();
+        st.running.retain(|(_, _, o)| *o != Owner::Spare);
+        st.guesses.clear();
+        self.0.changed.notify_all();
+    }
+}
+
+/// Restrictions of guessed paths under way on a spare thread.
+pub struct Prefetch<'s> {
+    shared: Arc<Shared>,
+    _spare: ScopedJoinHandle<'s, ()>,
+}
+
+impl<'s> Prefetch<'s> {
+    /// Starts guessing `k` paths (see [`guess_paths`]) and solving their restrictions with
+    /// `settings`, least length first.
+    pub fn start<'e: 's>(
+        scope: &'s Scope<'s, 'e>,
+        problem: &'e Problem,
+        tr: &'e Transcription,
+        active: &'e [bool],
+        settings: ConicSettings,
+        k: usize,
+    ) -> Self {
+        let shared = Arc::new(Shared { state: Mutex::new(State::default()), changed: Condvar::new() });
+        let mine = Arc::clone(&shared);
+        let spare = scope.spawn(move || {
+            let _gone = SpareGone(&mine);
+            // Paths that only swap identical regions are one guess.
+            let mut seen = HashSet::new();
+            let guesses: VecDeque<Vec<EdgeId>> = guess_paths(problem, tr, active, k)
+                .into_iter()
+                .filter(|p| {
+                    seen.insert(path_vertices(&tr.graph, p).iter().map(|&v| tr.twin[v]).collect::<Vec<_>>())
+                })
+                .collect();
+            {
+                let mut st = mine.lock();
+                if st.wanted.is_none() {
+                    st.guesses = guesses;
+                }
+            }
+            mine.work(&tr.graph, &settings, Owner::Spare);
+        });
+        Prefetch { shared, _spare: spare }
+    }
+
+    /// The restrictions of `paths` (in their order) solved with `settings`, and how many of
+    /// them were started before this call.
+    pub fn restrictions(
+        &self,
+        g: &Graph,
+        paths: &[Vec<EdgeId>],
+        settings: &ConicSettings,
+    ) -> (Vec<Restriction>, usize) {
+        {
+            let mut st = self.shared.lock();
+            st.wanted = Some(paths.to_vec());
+            st.guesses.clear();
+            let mut queue: Vec<Vec<EdgeId>> = paths
+                .iter()
+                .filter(|p| !st.done.contains_key(*p) && !st.running.iter().any(|(q, _, _)| q == *p))
+                .cloned()
+                .collect();
+            // Longer paths are larger programs: they start first.
+            queue.sort_by_key(|p| std::cmp::Reverse(p.len()));
+            st.queue = queue.into();
+            for (p, flag, _) in &st.running {
+                if !paths.contains(p) {
+                    flag.raise();
+                }
+            }
+            self.shared.changed.notify_all();
+        }
+        let extra = rayon::current_num_threads().saturating_sub(2);
+        if extra > 0 {
+            rayon::scope(|s| {
+                for _ in 0..extra {
+                    s.spawn(|_| self.shared.work(g, settings, Owner::Other));
+                }
+                self.shared.work(g, settings, Owner::Other);
+            });
+        } else {
+            self.shared.work(g, settings, Owner::Other);
+        }
+        let mut st = self.shared.lock();
+        loop {
+            let missing = paths.iter().find(|p| !st.done.contains_key(*p));
+            let Some(missing) = missing else { break };
+            if st.running.iter().any(|(q, _, _)| q == missing) {
+                st = self.shared.changed.wait(st).unwrap_or_else(|p| p.into_inner());
+            } else {
+                // Its solver is gone (or it was never queued): solve it here.
+                let p = missing.clone();
+                drop(st);
+                let r = solve_restriction(g, &p, settings);
+                st = self.shared.lock();
+                st.done.insert(p, r);
+            }
+        }
+        let reused = paths.iter().filter(|p| st.speculated.contains(*p)).count();
+        let out = paths.iter().filter_map(|p| st.done.get(p).cloned()).collect();
+        (out, reused)
+    }
+}
+
+impl Drop for Prefetch<'_> {
+    /// Stops the spare thread: nothing it would solve is wanted any more.
+    fn drop(&mut self) {
+        let mut st = self.shared.lock();
+        st.wanted.get_or_insert_with(Vec::new);
+        st.guesses.clear();
+        st.queue.clear();
+        for (_, flag, _) in &st.running {
+            flag.raise();
+        }
+        self.shared.changed.notify_all();
+    }
+}
