@@ -139,3 +139,40 @@ fn the_guessed_path_changes_nothing_but_the_work() {
         }
     }
 }
+
+#[test]
+fn pruning_by_chord_bounds_changes_nothing_but_the_work() {
+    // Rounded paths whose chord bound is above the guessed path's cost are not solved. The
+    // winner and its trajectory must be those of solving every path, and every pruned path's
+    // own restriction (solved without pruning) must cost more than the winner and at least
+    // its bound.
+    for name in ["2d_gcs", "uav_gcs", "7d_boxes"] {
+        let Some(path) = shared(&format!("{name}.json")) else { continue };
+        let problem = read_problem_file(&path).expect("benchmark parses");
+        let on = plan(&problem, &PlannerSettings::default());
+        let off = plan(&problem, &PlannerSettings { prune: false, ..PlannerSettings::default() });
+        assert_eq!(on.status, PlanStatus::Solved, "{name}: {:?}", on.error);
+        assert_eq!((&on.path, on.cost), (&off.path, off.cost), "{name}");
+        let (a, b) = (on.trajectory.expect("trajectory"), off.trajectory.expect("trajectory"));
+        assert_eq!(a.segments.len(), b.segments.len(), "{name}");
+        for (x, y) in a.segments.iter().zip(&b.segments) {
+            assert_eq!(x.curve.control_points, y.curve.control_points, "{name}");
+        }
+        assert_eq!(off.stats.paths_pruned, 0);
+        assert!(on.stats.paths_pruned >= 1, "{name}: nothing pruned");
+        let winner = on.cost.expect("cost");
+        let pruned: Vec<_> = on.candidates.iter().filter(|c| c.status.starts_with("pruned")).collect();
+        assert_eq!(pruned.len(), on.stats.paths_pruned, "{name}");
+        for c in pruned {
+            let bound: f64 = c.status["pruned (chord bound ".len()..]
+                .split_whitespace()
+                .next()
+                .and_then(|b| b.parse().ok())
+                .expect("the bound in the status");
+            let solved = off.candidates.iter().find(|d| d.path == c.path).expect("drawn without pruning too");
+            let cost = solved.cost.expect("solved without pruning");
+            assert!(cost > winner, "{name}: pruned path of cost {cost} vs winner {winner}");
+            assert!(cost >= bound - 1e-4 * cost, "{name}: cost {cost} below its chord bound {bound}");
+        }
+    }
+}

@@ -214,8 +214,9 @@ fn without_timing(mut v: Value) -> Value {
     let o = v.as_object_mut().expect("trajectory object");
     o.remove("timing_s");
     if let Some(s) = o.get_mut("stats").and_then(Value::as_object_mut) {
-        // Every stats entry measured in seconds is a timing.
-        s.retain(|k, _| !k.ends_with("_s"));
+        // Every stats entry measured in seconds is a timing, and how much speculative work
+        // finished in time to be reused depends on thread timing too.
+        s.retain(|k, _| !k.ends_with("_s") && k != "guess_reused" && k != "restrictions_reused");
     }
     if let Some(cs) = o.get_mut("candidates").and_then(Value::as_array_mut) {
         for c in cs {

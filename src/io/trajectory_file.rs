@@ -62,6 +62,7 @@ fn stats_json(s: &GraphStats) -> Value {
         "rounding_draw_s": s.rounding_draw_s,
         "guess_reused": s.guess_reused,
         "restrictions_reused": s.restrictions_reused,
+        "paths_pruned": s.paths_pruned,
         "scp_iterations": s.scp_iterations,
     })
 }

@@ -14,6 +14,7 @@ pub use problem::{
 pub use result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
 pub use trajectory::{Segment, Trajectory};
 pub mod candidates;
+mod chord;
 pub mod constraints;
 pub mod costs;
 pub mod decompose;

@@ -39,6 +39,10 @@ struct State {
     done: HashMap<Vec<EdgeId>, Restriction>,
     /// Paths started before the draw.
     speculated: HashSet<Vec<EdgeId>>,
+    /// The guesses have been made (or never will be).
+    guessed: bool,
+    /// The first guess, the shortest path through the centers.
+    first_guess: Option<Vec<EdgeId>>,
 }
 
 struct Shared {
@@ -93,6 +97,7 @@ impl Drop for SpareGone<'_> {
         let mut st = self.0.lock();
         st.running.retain(|(_, _, o)| *o != Owner::Spare);
         st.guesses.clear();
+        st.guessed = true;
         self.0.changed.notify_all();
     }
 }
@@ -128,27 +133,72 @@ impl<'s> Prefetch<'s> {
                 .collect();
             {
                 let mut st = mine.lock();
+                st.first_guess = guesses.front().cloned();
+                st.guessed = true;
                 if st.wanted.is_none() {
                     st.guesses = guesses;
                 }
+                mine.changed.notify_all();
             }
             mine.work(&tr.graph, &settings, Owner::Spare);
         });
         Prefetch { shared, _spare: spare }
     }
 
+    /// The shortest path through the regions' centers (waits for the guesses; `None`
+    /// without one).
+    pub fn first_guess(&self) -> Option<Vec<EdgeId>> {
+        let mut st = self.shared.lock();
+        while !st.guessed {
+            st = self.shared.changed.wait(st).unwrap_or_else(|p| p.into_inner());
+        }
+        st.first_guess.clone()
+    }
+
+    /// Declares `paths` the only ones wanted: speculation ends, and a solve under way on
+    /// another path is stopped.
+    pub fn claim(&self, paths: &[Vec<EdgeId>]) {
+        let mut st = self.shared.lock();
+        st.wanted = Some(paths.to_vec());
+        st.guesses.clear();
+        st.queue.retain(|p| paths.contains(p));
+        for (p, flag, _) in &st.running {
+            if !paths.contains(p) {
+                flag.raise();
+            }
+        }
+        self.shared.changed.notify_all();
+    }
+
+    /// The restriction of `path`: finished, waited for while under way, or else solved here.
+    pub fn get(&self, g: &Graph, path: &[EdgeId], settings: &ConicSettings) -> Restriction {
+        let mut st = self.shared.lock();
+        loop {
+            if let Some(r) = st.done.get(path) {
+                return r.clone();
+            }
+            if !st.running.iter().any(|(q, _, _)| q == path) {
+                break;
+            }
+            st = self.shared.changed.wait(st).unwrap_or_else(|p| p.into_inner());
+        }
+        drop(st);
+        let r = solve_restriction(g, path, settings);
+        self.shared.lock().done.insert(path.to_vec(), r.clone());
+        r
+    }
+
     /// The restrictions of `paths` (in their order) solved with `settings`, and how many of
-    /// them were started before this call.
+    /// them were started before the first [`claim`](Self::claim) or this call.
     pub fn restrictions(
         &self,
         g: &Graph,
         paths: &[Vec<EdgeId>],
         settings: &ConicSettings,
     ) -> (Vec<Restriction>, usize) {
+        self.claim(paths);
         {
             let mut st = self.shared.lock();
-            st.wanted = Some(paths.to_vec());
-            st.guesses.clear();
             let mut queue: Vec<Vec<EdgeId>> = paths
                 .iter()
                 .filter(|p| !st.done.contains_key(*p) && !st.running.iter().any(|(q, _, _)| q == *p))
@@ -157,11 +207,6 @@ impl<'s> Prefetch<'s> {
             // Longer paths are larger programs: they start first.
             queue.sort_by_key(|p| std::cmp::Reverse(p.len()));
             st.queue = queue.into();
-            for (p, flag, _) in &st.running {
-                if !paths.contains(p) {
-                    flag.raise();
-                }
-            }
             self.shared.changed.notify_all();
         }
         let extra = rayon::current_num_threads().saturating_sub(2);
@@ -175,23 +220,9 @@ impl<'s> Prefetch<'s> {
         } else {
             self.shared.work(g, settings, Owner::Other);
         }
-        let mut st = self.shared.lock();
-        loop {
-            let missing = paths.iter().find(|p| !st.done.contains_key(*p));
-            let Some(missing) = missing else { break };
-            if st.running.iter().any(|(q, _, _)| q == missing) {
-                st = self.shared.changed.wait(st).unwrap_or_else(|p| p.into_inner());
-            } else {
-                // Its solver is gone (or it was never queued): solve it here.
-                let p = missing.clone();
-                drop(st);
-                let r = solve_restriction(g, &p, settings);
-                st = self.shared.lock();
-                st.done.insert(p, r);
-            }
-        }
+        let out = paths.iter().map(|p| self.get(g, p, settings)).collect();
+        let st = self.shared.lock();
         let reused = paths.iter().filter(|p| st.speculated.contains(*p)).count();
-        let out = paths.iter().filter_map(|p| st.done.get(p).cloned()).collect();
         (out, reused)
     }
 }

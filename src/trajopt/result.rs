@@ -88,12 +88,16 @@ pub struct GraphStats {
     pub rounding_draw_s: f64,
     /// SCP iterations (convex solves) over all refined candidates.
     pub scp_iterations: usize,
-    /// Whether the restriction of the path guessed beside the relaxation was one of the
-    /// rounded paths, and so was not solved again.
+    /// Whether the restriction of a path guessed beside the relaxation was one of the
+    /// rounded paths, and so was not solved again (for convex plans this depends on thread
+    /// timing: whether the spare core got to it before the rounding).
     pub guess_reused: bool,
     /// How many of the rounded paths' restrictions were started before the rounding, on a
-    /// spare core beside the relaxation, and so not solved again.
+    /// spare core beside the relaxation, and so not solved again (depends on thread timing).
     pub restrictions_reused: usize,
+    /// Rounded paths not solved because their chord bound is above the guessed path's
+    /// cost (convex plans).
+    pub paths_pruned: usize,
 }
 
 /// The result of planning.

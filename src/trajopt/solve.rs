@@ -3,6 +3,7 @@
 
 use super::candidates::{refine_all, Lead};
 use super::check::check_trajectory;
+use super::chord::{prune, ChordBound};
 use super::decompose::{series_stages, Stage};
 use super::prefetch::Prefetch;
 use super::problem::{Problem, RelaxationKind};
@@ -50,6 +51,10 @@ pub struct PlannerSettings {
     /// there too; reused if the rounding draws that path (default true; results are the same
     /// either way).
     pub speculate: bool,
+    /// Convex plans: skip the rounded paths whose chord bound (see [`ChordBound`]) is above
+    /// the guessed path's restriction cost; they cannot win (default true; the result is the
+    /// same either way, the pruned candidates are listed as such).
+    pub prune: bool,
     /// Tolerances of the relaxation of nonlinear problems (default 1e-3). Its flows only
     /// rank the candidates, and with the surrogates its value bounds no refined cost; every
     /// NGCS benchmark rounds to the same paths as at 1e-5, `uav_ngcs` 15 % faster.
@@ -71,6 +76,7 @@ impl Default for PlannerSettings {
             rounding: RoundingSettings::default(),
             nonlinear: RefineSettings::default(),
             speculate: true,
+            prune: true,
             nonlinear_relaxation_tol: 1e-3,
             nonlinear_copy_rows_max: 0,
         }
@@ -175,6 +181,7 @@ fn combine(stages: &[Stage], results: Vec<PlanResult>) -> PlanResult {
         out.stats.rounding_draw_s += r.stats.rounding_draw_s;
         out.stats.guess_reused |= r.stats.guess_reused;
         out.stats.restrictions_reused += r.stats.restrictions_reused;
+        out.stats.paths_pruned += r.stats.paths_pruned;
         for c in &r.candidates {
             let mut c = c.clone();
             c.path = map(s, &c.path);
@@ -306,7 +313,7 @@ fn plan_whole(
         let k = problem.solver.max_rounded_paths;
         let prefetch = prefetch.then(|| Prefetch::start(scope, problem, &tr, &active, rs, k));
         let beside = (spec, prefetch);
-        let out = plan_graph(problem, settings, end, &tr, &active, (timing, stats), beside, &finish);
+        let out = plan_graph(problem, settings, end, (&tr, cache), &active, (timing, stats), beside, &finish);
         // A speculative refinement still running is not wanted any more.
         cancel.store(true, Ordering::Relaxed);
         out
@@ -368,7 +375,7 @@ fn plan_graph(
     problem: &Problem,
     settings: &PlannerSettings,
     end: Option<Instant>,
-    tr: &Transcription,
+    (tr, cache): (&Transcription, &IntersectionCache),
     active: &[bool],
     (mut timing, mut stats): (Timing, GraphStats),
     (spec, prefetch): (Option<Speculation>, Option<Prefetch>),
@@ -455,6 +462,51 @@ fn plan_graph(
             .take(wanted)
             .collect();
     stats.rounding_draw_s = t_draw.elapsed().as_secs_f64();
+    // Convex plans: paths whose chord bound exceeds the guessed path's cost cannot win.
+    let speculated = guessed.is_some();
+    let mut guessed = guessed;
+    let bound = (settings.prune && !problem.solver.nonlinear)
+        .then(|| ChordBound::new(problem, tr, &settings.transcription, cache))
+        .flatten();
+    let first = match (&bound, &prefetch, &guessed) {
+        (None, _, _) => None,
+        (Some(_), Some(p), _) => p.first_guess(),
+        (Some(_), None, Some(r)) => Some(r.edges.clone()),
+        (Some(_), None, None) => guess_path(problem, tr, active),
+    };
+    let (pruned, upper) = match (&bound, &first) {
+        (Some(bound), Some(first)) => {
+            let rs = restriction_settings();
+            if let Some(p) = &prefetch {
+                let mut claim = paths.clone();
+                claim.extend((!paths.contains(first)).then(|| first.clone()));
+                p.claim(&claim);
+            }
+            let upper = || {
+                let r = match (&prefetch, &guessed) {
+                    (Some(p), _) => p.get(g, first, &rs),
+                    (None, Some(r)) => r.clone(),
+                    (None, None) => solve_restriction(g, first, &rs),
+                };
+                let cost = if r.solution.is_solved() { r.cost } else { f64::INFINITY };
+                guessed.get_or_insert(r);
+                cost
+            };
+            // Beside a prefetch the spare core is busy: the bounds are computed here.
+            prune(bound, &paths, first, upper, &rs, prefetch.is_none())
+        }
+        _ => (vec![None; paths.len()], f64::INFINITY),
+    };
+    let mut kept = Vec::with_capacity(paths.len());
+    let mut pruned_paths: Vec<(Vec<usize>, f64)> = Vec::new();
+    for (p, b) in paths.into_iter().zip(pruned) {
+        match b {
+            Some(b) => pruned_paths.push((p, b)),
+            None => kept.push(p),
+        }
+    }
+    let (paths, pruned) = (kept, pruned_paths);
+    stats.paths_pruned = pruned.len();
     let restrictions = match &prefetch {
         Some(prefetch) => {
             let (restrictions, reused) = prefetch.restrictions(g, &paths, &restriction_settings());
@@ -463,7 +515,7 @@ fn plan_graph(
             restrictions
         }
         None => {
-            stats.guess_reused = guessed.as_ref().is_some_and(|r| paths.contains(&r.edges));
+            stats.guess_reused = speculated && guessed.as_ref().is_some_and(|r| paths.contains(&r.edges));
             stats.restrictions_reused = usize::from(stats.guess_reused);
             solve_restrictions(g, &paths, guessed.as_ref(), &restriction_settings())
         }
@@ -492,6 +544,14 @@ fn plan_graph(
         .map(|(i, _)| i);
     let mut restrictions = restrictions;
     let mut candidates = candidates;
+    for (p, b) in &pruned {
+        candidates.push(Candidate {
+            path: region_path(tr, &path_vertices(g, p)),
+            cost: None,
+            status: format!("pruned (chord bound {b:.4} above {upper:.4}, the guessed path's convex cost)"),
+            time_s: 0.0,
+        });
+    }
     if let (Some(i), true) = (best, problem.solver.local_search > 0) {
         let t_ls = Instant::now();
         let start = restrictions[i].clone();

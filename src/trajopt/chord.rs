@@ -1,0 +1,244 @@
+//! A lower bound on the cost of a path's convex restriction, for pruning rounded paths in
+//! convex plans: the restriction of the same problem with every segment reduced to its
+//! chord (order 1), without higher derivative bounds, derivative regularization, zero
+//! derivatives, joint velocity bounds and continuity beyond C0.
+//!
+//! Why it bounds: a trajectory feasible on the path maps to chords that are feasible there.
+//! A segment's first and last control points lie in its region; its duration keeps its
+//! bounds; the chord's displacement is the sum of the control polygon's steps, each within
+//! `h·[lb, ub]/d` by the velocity bounds, so it lies within `h·[lb, ub]`; and the chord is no
+//! longer than the control polygon. Time and length cost the same or less, the dropped costs
+//! are nonnegative, and C0 and joint subspaces hold as before. So the chord program's optimum
+//! is at most the restriction's.
+//!
+//! With time and path-length costs and velocity bounds only (`2d_gcs`), the bound equals the
+//! restriction's cost (evenly spaced control points on the chords are feasible there).
+
+use super::problem::Problem;
+use super::transcribe::{transcribe_with, IntersectionCache, Transcription, TranscriptionSettings};
+use crate::conic::{ConicSettings, ConicStatus};
+use crate::gcs::{solve_restriction, EdgeId};
+use rayon::prelude::*;
+
+/// The chord program of a problem, on a graph with the same vertices and edges.
+pub struct ChordBound {
+    tr: Transcription,
+}
+
+impl ChordBound {
+    /// The chord program of `problem`, whose graph is `tr`; `None` when the problem is
+    /// nonlinear (its costs are not the restriction's) or the chord graph differs from `tr`
+    /// (the piecewise-McCormick copies, which exist only with derivative bounds).
+    pub fn new(
+        problem: &Problem,
+        tr: &Transcription,
+        opts: &TranscriptionSettings,
+        cache: &IntersectionCache,
+    ) -> Option<Self> {
+        if problem.solver.nonlinear {
+            return None;
+        }
+        let chord = transcribe_with(&chord_problem(problem), opts, cache).ok()?;
+        let (a, b) = (&chord.graph, &tr.graph);
+        let same = a.vertices.len() == b.vertices.len()
+            && a.edges.len() == b.edges.len()
+            && a.edges.iter().zip(&b.edges).all(|(x, y)| (x.u, x.v) == (y.u, y.v))
+            && (chord.source, chord.target) == (tr.source, tr.target);
+        // The bounds are solves too: they pay only when much smaller than the restrictions
+        // (`2d_gcs` 0.30, `uav_gcs` 0.26, `7d_boxes` 0.39; the iiwa tour's 7-D regions of 42-113 faces, whose interior
+        // control points the restrictions add lazily, 0.69, with bounds as slow as them).
+        let ratio = initial_rows(a) as f64 / initial_rows(b).max(1) as f64;
+        tracing::debug!(ratio, same, "chord program");
+        (same && ratio <= MAX_SIZE_RATIO).then_some(ChordBound { tr: chord })
+    }
+
+    /// A lower bound on the restriction's cost on `path` (infinite when the chord program is
+    /// infeasible, and so the restriction too); `None` when the solve fails.
+    pub fn lower_bound(&self, path: &[EdgeId], settings: &ConicSettings) -> Option<f64> {
+        let r = solve_restriction(&self.tr.graph, path, settings);
+        match r.status {
+            ConicStatus::Solved => Some(r.cost),
+            ConicStatus::Infeasible => Some(f64::INFINITY),
+            _ => None,
+        }
+    }
+}
+
+/// Largest ratio of the chord program's rows to the restriction's at which bounds are used.
+const MAX_SIZE_RATIO: f64 = 0.5;
+
+/// Rows of every vertex's and edge's constraints and costs, without the rows that the
+/// restrictions add lazily.
+fn initial_rows(g: &crate::gcs::Graph) -> usize {
+    let cost_rows = |c: &crate::gcs::Cost| match c {
+        crate::gcs::Cost::Linear(_) => 1,
+        crate::gcs::Cost::Norm(rows) => rows.len() + 1,
+        crate::gcs::Cost::QuadOverLin { num, .. } => num.len() + 2,
+    };
+    let vertices = g.vertices.iter().map(|v| {
+        v.constraints.iter().map(|c| c.rows.len()).sum::<usize>()
+            + v.costs.iter().map(cost_rows).sum::<usize>()
+    });
+    let edges = g.edges.iter().map(|e| {
+        e.constraints.iter().map(|c| c.rows.len()).sum::<usize>()
+            + e.costs.iter().map(cost_rows).sum::<usize>()
+    });
+    vertices.chain(edges).sum()
+}
+
+/// Whether a path of chord bound `bound` cannot beat a trajectory of cost `upper`, with a
+/// margin of 1e-6 relative for the solvers' tolerances (1e-7).
+pub fn cannot_win(bound: f64, upper: f64) -> bool {
+    bound > upper + 1e-6 * upper.abs().max(1.0)
+}
+
+/// For each of `paths`: its chord bound when it cannot win against `upper` (the cost of a
+/// trajectory on the path `first`, asked for after the bounds are computed so that its
+/// solve can finish meanwhile), `None` when it is kept. `first` itself is always kept. The
+/// bounds are computed on rayon's threads when `parallel`, else on this one.
+pub fn prune(
+    bound: &ChordBound,
+    paths: &[Vec<EdgeId>],
+    first: &[EdgeId],
+    upper: impl FnOnce() -> f64,
+    settings: &ConicSettings,
+    parallel: bool,
+) -> (Vec<Option<f64>>, f64) {
+    let one = |p: &Vec<EdgeId>| if p == first { None } else { bound.lower_bound(p, settings) };
+    let bounds: Vec<Option<f64>> = if parallel {
+        paths.par_iter().with_max_len(1).map(one).collect()
+    } else {
+        paths.iter().map(one).collect()
+    };
+    let upper = upper();
+    (bounds.into_iter().map(|b| b.filter(|&b| cannot_win(b, upper))).collect(), upper)
+}
+
+/// `p` with chords for segments (see the module documentation).
+fn chord_problem(p: &Problem) -> Problem {
+    let mut c = p.clone();
+    for g in &mut c.subgraphs {
+        g.order = g.order.min(1);
+        g.derivative_bounds.clear();
+        g.costs.derivative_regularization.clear();
+        g.continuity_order = 0;
+    }
+    for k in &mut c.connections {
+        k.zero_derivatives = 0;
+        k.velocity_bounds = None;
+        k.continuity_order = 0;
+    }
+    c.obstacles.clear();
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gcs::{path_vertices, shortest_path};
+    use crate::geometry::{AxisBox, ConvexSet};
+    use crate::trajopt::problem::{Bounds, Connection, CostWeights, DerivativeBound, EdgeRule, Subgraph};
+    use crate::trajopt::transcribe::transcribe;
+    use nalgebra::DVector;
+
+    fn point(x: f64, y: f64) -> Subgraph {
+        Subgraph {
+            name: format!("p{x}{y}"),
+            order: 0,
+            h_min: 0.0,
+            h_max: 0.0,
+            regions: vec![ConvexSet::Point(DVector::from_vec(vec![x, y]))],
+            edges: EdgeRule::Intersecting,
+            costs: CostWeights::default(),
+            velocity_bounds: None,
+            derivative_bounds: Vec::new(),
+            continuity_order: 0,
+        }
+    }
+
+    /// From (0, 0) through two overlapping boxes to (3, 1), order 5, C2 inside, with an
+    /// acceleration bound, regularization and zero velocity at both ends.
+    fn l_shaped() -> Problem {
+        let bx = |lb: [f64; 2], ub: [f64; 2]| {
+            ConvexSet::Box(AxisBox { lb: DVector::from_vec(lb.to_vec()), ub: DVector::from_vec(ub.to_vec()) })
+        };
+        let main = Subgraph {
+            name: "main".into(),
+            order: 5,
+            h_min: 1e-3,
+            h_max: 20.0,
+            regions: vec![bx([-0.5, -0.5], [0.5, 1.5]), bx([-0.5, 0.5], [3.5, 1.5])],
+            edges: EdgeRule::Intersecting,
+            costs: CostWeights { time: 1.0, path_length: 1.0, derivative_regularization: vec![(2, 0.1)] },
+            velocity_bounds: Some(Bounds::symmetric(DVector::from_vec(vec![1.0, 1.0]))),
+            derivative_bounds: vec![DerivativeBound {
+                order: 2,
+                bounds: Bounds::symmetric(DVector::from_vec(vec![1.0, 1.0])),
+                h0: 1.0,
+            }],
+            continuity_order: 2,
+        };
+        let conn = |from, to| Connection {
+            from,
+            to,
+            zero_derivatives: 1,
+            subspace: None,
+            velocity_bounds: None,
+            continuity_order: 0,
+        };
+        Problem {
+            dimension: 2,
+            subgraphs: vec![point(0.0, 0.0), main, point(3.0, 1.0)],
+            connections: vec![conn(0, 1), conn(1, 2)],
+            source: 0,
+            target: 2,
+            obstacles: Vec::new(),
+            min_distance: 0.0,
+            sample_step: None,
+            solver: Default::default(),
+            robot: None,
+        }
+    }
+
+    #[test]
+    fn the_chord_bound_is_below_the_restriction_and_tight_for_straight_motion() {
+        let problem = l_shaped();
+        let tr = transcribe(&problem).expect("transcribes");
+        let bound =
+            ChordBound::new(&problem, &tr, &TranscriptionSettings::default(), &IntersectionCache::default())
+                .expect("same graph");
+        let g = &tr.graph;
+        let out: Vec<Vec<EdgeId>> = (0..g.vertices.len())
+            .map(|v| (0..g.edges.len()).filter(|&e| g.edges[e].u == v).collect())
+            .collect();
+        let path = shortest_path(g, &out, tr.source, tr.target, |_| 1.0).expect("a path");
+        assert_eq!(path_vertices(g, &path).len(), 4, "point, both boxes, point");
+        let settings = ConicSettings::default();
+        let exact = solve_restriction(g, &path, &settings);
+        assert_eq!(exact.status, ConicStatus::Solved);
+        let lb = bound.lower_bound(&path, &settings).expect("solved");
+        // Below the restriction (17.23), and well below: the acceleration bound, the stops
+        // at both ends and the regularization cost what the chords (6.26) do not see.
+        assert!(lb <= exact.cost + 1e-6, "bound {lb} above the restriction's {}", exact.cost);
+        assert!(lb >= 1.0 + 3.0, "at least the two chords' lengths: {lb}");
+        assert!(!cannot_win(lb, exact.cost));
+        assert!(cannot_win(exact.cost * 1.01, exact.cost));
+
+        // Without the acceleration bound, the regularization, the zero velocities and C2,
+        // time and length with velocity bounds only: the bound is the restriction's cost.
+        let mut plain = problem.clone();
+        plain.subgraphs[1].derivative_bounds.clear();
+        plain.subgraphs[1].costs.derivative_regularization.clear();
+        plain.subgraphs[1].continuity_order = 0;
+        for c in &mut plain.connections {
+            c.zero_derivatives = 0;
+        }
+        let tr = transcribe(&plain).expect("transcribes");
+        let bound =
+            ChordBound::new(&plain, &tr, &TranscriptionSettings::default(), &IntersectionCache::default())
+                .expect("same graph");
+        let exact = solve_restriction(&tr.graph, &path, &settings);
+        let lb = bound.lower_bound(&path, &settings).expect("solved");
+        assert!((lb - exact.cost).abs() <= 1e-5 * exact.cost, "bound {lb}, restriction {}", exact.cost);
+    }
+}
