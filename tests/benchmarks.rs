@@ -142,7 +142,8 @@ fn the_guessed_path_changes_nothing_but_the_work() {
 
 #[test]
 fn pruning_by_chord_bounds_changes_nothing_but_the_work() {
-    // Rounded paths whose chord bound is above the guessed path's cost are not solved. The
+    // Rounded paths whose chord bound is above the guessed path's cost are not solved (and
+    // the guessed path joins the candidates; on these problems the rounding draws it). The
     // winner and its trajectory must be those of solving every path, and every pruned path's
     // own restriction (solved without pruning) must cost more than the winner and at least
     // its bound.

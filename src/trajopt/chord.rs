@@ -138,7 +138,10 @@ mod tests {
     use crate::gcs::{path_vertices, shortest_path};
     use crate::geometry::{AxisBox, ConvexSet};
     use crate::trajopt::problem::{Bounds, Connection, CostWeights, DerivativeBound, EdgeRule, Subgraph};
-    use crate::trajopt::transcribe::transcribe;
+    use crate::trajopt::restrictions::{rounded_restrictions, Inputs};
+    use crate::trajopt::speculate::guess_path;
+    use crate::trajopt::transcribe::{transcribe, VertexKind};
+    use crate::trajopt::GraphStats;
     use nalgebra::DVector;
 
     fn point(x: f64, y: f64) -> Subgraph {
@@ -158,10 +161,11 @@ mod tests {
 
     /// From (0, 0) through two overlapping boxes to (3, 1), order 5, C2 inside, with an
     /// acceleration bound, regularization and zero velocity at both ends.
+    fn bx(lb: [f64; 2], ub: [f64; 2]) -> ConvexSet {
+        ConvexSet::Box(AxisBox { lb: DVector::from_vec(lb.to_vec()), ub: DVector::from_vec(ub.to_vec()) })
+    }
+
     fn l_shaped() -> Problem {
-        let bx = |lb: [f64; 2], ub: [f64; 2]| {
-            ConvexSet::Box(AxisBox { lb: DVector::from_vec(lb.to_vec()), ub: DVector::from_vec(ub.to_vec()) })
-        };
         let main = Subgraph {
             name: "main".into(),
             order: 5,
@@ -240,5 +244,61 @@ mod tests {
         let exact = solve_restriction(&tr.graph, &path, &settings);
         let lb = bound.lower_bound(&path, &settings).expect("solved");
         assert!((lb - exact.cost).abs() <= 1e-5 * exact.cost, "bound {lb}, restriction {}", exact.cost);
+    }
+
+    #[test]
+    fn a_pruned_detour_leaves_the_guessed_path_as_candidate() {
+        // From (0.5, 0.5) to (2.5, 0.5): straight along the bottom corridor (the guess), or
+        // up, across the top and down again. Drawn alone, the detour's chord bound is above
+        // the straight path's cost: it is pruned and the guessed path takes its place.
+        let mut problem = l_shaped();
+        let main = &mut problem.subgraphs[1];
+        main.regions = vec![
+            bx([0.0, 0.0], [1.0, 1.0]),
+            bx([0.9, 0.0], [3.0, 1.0]),
+            bx([0.0, 0.9], [1.0, 3.0]),
+            bx([0.0, 2.9], [3.0, 3.0]),
+            bx([2.0, 0.0], [3.0, 3.0]),
+        ];
+        main.derivative_bounds.clear();
+        main.continuity_order = 0;
+        problem.subgraphs[0] = point(0.5, 0.5);
+        problem.subgraphs[2] = point(2.5, 0.5);
+        let tr = transcribe(&problem).expect("transcribes");
+        let g = &tr.graph;
+        let vertex = |r: usize| {
+            (0..g.vertices.len())
+                .find(|&v| tr.kinds[v] == VertexKind::Region { subgraph: 1, region: r })
+                .expect("region vertex")
+        };
+        let edge = |u: usize, v: usize| (0..g.edges.len()).find(|&e| (g.edges[e].u, g.edges[e].v) == (u, v));
+        let via = |regions: &[usize]| -> Vec<EdgeId> {
+            let mut vs = vec![tr.source];
+            vs.extend(regions.iter().map(|&r| vertex(r)));
+            vs.push(tr.target);
+            vs.windows(2).map(|w| edge(w[0], w[1]).expect("edge")).collect()
+        };
+        let (straight, detour) = (via(&[0, 1]), via(&[0, 2, 3, 4]));
+        let active = vec![true; g.edges.len()];
+        assert_eq!(guess_path(&problem, &tr, &active).as_ref(), Some(&straight));
+        let settings = ConicSettings::default();
+        let cache = IntersectionCache::default();
+        let inputs =
+            Inputs { problem: &problem, tr: &tr, cache: &cache, active: &active, settings: &settings };
+        let mut stats = GraphStats::default();
+        let drawn = rounded_restrictions(&inputs, vec![detour.clone()], None, None, true, &mut stats);
+        assert_eq!(drawn.pruned.len(), 1);
+        assert_eq!(drawn.added_guess.as_ref(), Some(&straight));
+        assert_eq!(drawn.restrictions.len(), 1);
+        assert_eq!(drawn.restrictions[0].edges, straight);
+        assert_eq!(drawn.upper, drawn.restrictions[0].cost);
+        // The detour really costs more than its bound, which is above the straight path.
+        let (bound, upper) = (drawn.pruned[0].1, drawn.upper);
+        let real = solve_restriction(g, &detour, &settings).cost;
+        assert!(real >= bound - 1e-6 && bound > upper, "detour {real}, bound {bound}, straight {upper}");
+        // Without pruning the detour is solved and nothing is added.
+        let drawn = rounded_restrictions(&inputs, vec![detour.clone()], None, None, false, &mut stats);
+        assert!(drawn.pruned.is_empty() && drawn.added_guess.is_none());
+        assert_eq!(drawn.restrictions[0].edges, detour);
     }
 }

@@ -21,6 +21,7 @@ pub mod decompose;
 pub mod layout;
 mod prefetch;
 pub mod refine;
+mod restrictions;
 pub mod solve;
 mod speculate;
 pub mod task_terms;

@@ -3,11 +3,11 @@
 
 use super::candidates::{refine_all, Lead};
 use super::check::check_trajectory;
-use super::chord::{prune, ChordBound};
 use super::decompose::{series_stages, Stage};
 use super::prefetch::Prefetch;
 use super::problem::{Problem, RelaxationKind};
 use super::refine::RefineSettings;
+use super::restrictions::{rounded_restrictions, Drawn, Inputs};
 use super::result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
 use super::speculate::{guess_path, Speculation};
 use super::trajectory::{Segment, Trajectory};
@@ -17,8 +17,8 @@ use super::transcribe::{
 use crate::bezier::BezierCurve;
 use crate::conic::{ConicSettings, ConicStatus};
 use crate::gcs::{
-    improve_path, path_vertices, round_paths_with_costs, solve_relaxation, solve_restriction, Formulation,
-    Graph, RelaxationSettings, Restriction, RoundingSettings,
+    improve_path, path_vertices, round_paths_with_costs, solve_relaxation, Formulation, RelaxationSettings,
+    Restriction, RoundingSettings,
 };
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -320,32 +320,6 @@ fn plan_whole(
     })
 }
 
-/// The restrictions of `paths`, in parallel, reusing `guessed` where it is one of them. The
-/// longest paths start first, one path per task: with two cores and four paths of 7-10
-/// vertices, splitting the list in halves left one core idle for up to 2.4 ms on `2d_gcs`.
-fn solve_restrictions(
-    g: &Graph,
-    paths: &[Vec<usize>],
-    guessed: Option<&Restriction>,
-    settings: &ConicSettings,
-) -> Vec<Restriction> {
-    let mut order: Vec<usize> = (0..paths.len()).collect();
-    order.sort_by_key(|&i| std::cmp::Reverse(paths[i].len()));
-    let mut solved: Vec<(usize, Restriction)> = order
-        .par_iter()
-        .with_max_len(1)
-        .map(|&i| {
-            let r = match guessed {
-                Some(r) if r.edges == paths[i] => r.clone(),
-                _ => solve_restriction(g, &paths[i], settings),
-            };
-            (i, r)
-        })
-        .collect();
-    solved.sort_by_key(|(i, _)| *i);
-    solved.into_iter().map(|(_, r)| r).collect()
-}
-
 /// The restrictions' solver settings.
 fn restriction_settings(
     problem: &Problem,
@@ -462,64 +436,11 @@ fn plan_graph(
             .take(wanted)
             .collect();
     stats.rounding_draw_s = t_draw.elapsed().as_secs_f64();
-    // Convex plans: paths whose chord bound exceeds the guessed path's cost cannot win.
-    let speculated = guessed.is_some();
-    let mut guessed = guessed;
-    let bound = (settings.prune && !problem.solver.nonlinear)
-        .then(|| ChordBound::new(problem, tr, &settings.transcription, cache))
-        .flatten();
-    let first = match (&bound, &prefetch, &guessed) {
-        (None, _, _) => None,
-        (Some(_), Some(p), _) => p.first_guess(),
-        (Some(_), None, Some(r)) => Some(r.edges.clone()),
-        (Some(_), None, None) => guess_path(problem, tr, active),
-    };
-    let (pruned, upper) = match (&bound, &first) {
-        (Some(bound), Some(first)) => {
-            let rs = restriction_settings();
-            if let Some(p) = &prefetch {
-                let mut claim = paths.clone();
-                claim.extend((!paths.contains(first)).then(|| first.clone()));
-                p.claim(&claim);
-            }
-            let upper = || {
-                let r = match (&prefetch, &guessed) {
-                    (Some(p), _) => p.get(g, first, &rs),
-                    (None, Some(r)) => r.clone(),
-                    (None, None) => solve_restriction(g, first, &rs),
-                };
-                let cost = if r.solution.is_solved() { r.cost } else { f64::INFINITY };
-                guessed.get_or_insert(r);
-                cost
-            };
-            // Beside a prefetch the spare core is busy: the bounds are computed here.
-            prune(bound, &paths, first, upper, &rs, prefetch.is_none())
-        }
-        _ => (vec![None; paths.len()], f64::INFINITY),
-    };
-    let mut kept = Vec::with_capacity(paths.len());
-    let mut pruned_paths: Vec<(Vec<usize>, f64)> = Vec::new();
-    for (p, b) in paths.into_iter().zip(pruned) {
-        match b {
-            Some(b) => pruned_paths.push((p, b)),
-            None => kept.push(p),
-        }
-    }
-    let (paths, pruned) = (kept, pruned_paths);
-    stats.paths_pruned = pruned.len();
-    let restrictions = match &prefetch {
-        Some(prefetch) => {
-            let (restrictions, reused) = prefetch.restrictions(g, &paths, &restriction_settings());
-            stats.guess_reused = reused > 0;
-            stats.restrictions_reused = reused;
-            restrictions
-        }
-        None => {
-            stats.guess_reused = speculated && guessed.as_ref().is_some_and(|r| paths.contains(&r.edges));
-            stats.restrictions_reused = usize::from(stats.guess_reused);
-            solve_restrictions(g, &paths, guessed.as_ref(), &restriction_settings())
-        }
-    };
+    let inputs = Inputs { problem, tr, cache, active, settings: &restriction_settings() };
+    let prune = settings.prune && !problem.solver.nonlinear;
+    let drawn_paths = paths.len();
+    let drawn = rounded_restrictions(&inputs, paths, guessed.as_ref(), prefetch.as_ref(), prune, &mut stats);
+    let Drawn { restrictions, pruned, upper, added_guess } = drawn;
     timing.rounding = t2.elapsed().as_secs_f64();
     stats.restriction_solver_s = restrictions.iter().map(|r| r.solution.solve_time_s).sum();
 
@@ -529,6 +450,9 @@ fn plan_graph(
             path: region_path(tr, &r.vertices),
             cost: r.solution.is_solved().then_some(r.cost),
             status: match r.status {
+                ConicStatus::Solved if added_guess.as_ref() == Some(&r.edges) => {
+                    "solved (the guessed path, not drawn)".into()
+                }
                 ConicStatus::Solved => "solved".into(),
                 ConicStatus::Infeasible => "infeasible".into(),
                 s => format!("failed: {s:?}"),
@@ -621,15 +545,15 @@ fn plan_graph(
                 Some("time_limit: solver.time_limit_s reached before any rounded path was solved".into());
         }
         None => {
-            result.error = Some(if paths.is_empty() {
+            result.error = Some(if drawn_paths == 0 {
                 "infeasible: rounding found no source-target path among the relaxed flows".into()
             } else if problem.solver.nonlinear {
                 format!(
                     "infeasible: nonlinear rounding found no feasible trajectory on any of the {} rounded paths",
-                    paths.len()
+                    drawn_paths
                 )
             } else {
-                format!("infeasible: none of the {} rounded paths has a feasible trajectory", paths.len())
+                format!("infeasible: none of the {} rounded paths has a feasible trajectory", drawn_paths)
             });
         }
         Some(i) => {
