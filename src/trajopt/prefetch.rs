@@ -8,8 +8,9 @@
 //! speculative solve of a path that was not drawn is stopped. The results are those of
 //! solving every drawn path afresh: a restriction does not depend on the thread it runs on.
 
+use super::chord::ChordBound;
 use super::speculate::guess_paths;
-use super::transcribe::Transcription;
+use super::transcribe::{IntersectionCache, Transcription};
 use super::Problem;
 use crate::conic::{AbortFlag, ConicSettings};
 use crate::gcs::{path_vertices, solve_restriction, EdgeId, Graph, Restriction};
@@ -43,6 +44,10 @@ struct State {
     guessed: bool,
     /// The first guess, the shortest path through the centers.
     first_guess: Option<Vec<EdgeId>>,
+    /// The chord bound has been built (or never will be).
+    chord_done: bool,
+    /// The chord bound, when asked for and applicable.
+    chord: Option<Arc<ChordBound>>,
 }
 
 struct Shared {
@@ -98,6 +103,7 @@ impl Drop for SpareGone<'_> {
         st.running.retain(|(_, _, o)| *o != Owner::Spare);
         st.guesses.clear();
         st.guessed = true;
+        st.chord_done = true;
         self.0.changed.notify_all();
     }
 }
@@ -109,15 +115,15 @@ pub struct Prefetch<'s> {
 }
 
 impl<'s> Prefetch<'s> {
-    /// Starts guessing `k` paths (see [`guess_paths`]) and solving their restrictions with
-    /// `settings`, least length first.
+    /// Starts guessing `k` paths (see [`guess_paths`]), building the chord bound when
+    /// `chord` gives the intersection tests to reuse, and solving the guesses' restrictions
+    /// with `settings`, least length first.
     pub fn start<'e: 's>(
         scope: &'s Scope<'s, 'e>,
-        problem: &'e Problem,
-        tr: &'e Transcription,
-        active: &'e [bool],
+        (problem, tr, active): (&'e Problem, &'e Transcription, &'e [bool]),
         settings: ConicSettings,
         k: usize,
+        chord: Option<&'e IntersectionCache>,
     ) -> Self {
         let shared = Arc::new(Shared { state: Mutex::new(State::default()), changed: Condvar::new() });
         let mine = Arc::clone(&shared);
@@ -140,6 +146,14 @@ impl<'s> Prefetch<'s> {
                 }
                 mine.changed.notify_all();
             }
+            // Built here, beside the relaxation: on large graphs it is a second transcription
+            // (70 ms on a 400-box grid).
+            let bound = chord.and_then(|cache| ChordBound::new(problem, tr, &Default::default(), cache));
+            {
+                let mut st = mine.lock();
+                (st.chord, st.chord_done) = (bound.map(Arc::new), true);
+                mine.changed.notify_all();
+            }
             mine.work(&tr.graph, &settings, Owner::Spare);
         });
         Prefetch { shared, _spare: spare }
@@ -153,6 +167,16 @@ impl<'s> Prefetch<'s> {
             st = self.shared.changed.wait(st).unwrap_or_else(|p| p.into_inner());
         }
         st.first_guess.clone()
+    }
+
+    /// The chord bound asked for at the start (waits for it; `None` when not asked for or not
+    /// applicable).
+    pub fn chord_bound(&self) -> Option<Arc<ChordBound>> {
+        let mut st = self.shared.lock();
+        while !st.chord_done {
+            st = self.shared.changed.wait(st).unwrap_or_else(|p| p.into_inner());
+        }
+        st.chord.clone()
     }
 
     /// Declares `paths` the only ones wanted: speculation ends, and a solve under way on

@@ -10,6 +10,7 @@ use super::{GraphStats, Problem};
 use crate::conic::ConicSettings;
 use crate::gcs::{solve_restriction, EdgeId, Graph, Restriction};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// What the restrictions are solved for.
 pub struct Inputs<'a> {
@@ -56,7 +57,11 @@ pub fn rounded_restrictions(
     let mut guessed = guessed.cloned();
     // The transcription settings only say which interior control points are lazy: chords
     // have none.
-    let bound = prune_paths.then(|| ChordBound::new(problem, tr, &Default::default(), cache)).flatten();
+    let bound = match (prune_paths, prefetch) {
+        (false, _) => None,
+        (true, Some(p)) => p.chord_bound(),
+        (true, None) => ChordBound::new(problem, tr, &Default::default(), cache).map(Arc::new),
+    };
     let first = match (&bound, prefetch, &guessed) {
         (None, _, _) => None,
         (Some(_), Some(p), _) => p.first_guess(),

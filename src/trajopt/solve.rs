@@ -311,7 +311,8 @@ fn plan_whole(
             Speculation::start(scope, problem, &tr, &active, rs.clone(), refine, &cancel)
         });
         let k = problem.solver.max_rounded_paths;
-        let prefetch = prefetch.then(|| Prefetch::start(scope, problem, &tr, &active, rs, k));
+        let chord = settings.prune.then_some(cache);
+        let prefetch = prefetch.then(|| Prefetch::start(scope, (problem, &tr, &active), rs, k, chord));
         let beside = (spec, prefetch);
         let out = plan_graph(problem, settings, end, (&tr, cache), &active, (timing, stats), beside, &finish);
         // A speculative refinement still running is not wanted any more.
