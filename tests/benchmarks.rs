@@ -105,8 +105,16 @@ fn local_search_improves_the_rounded_path_on_7d_boxes() {
     let cost = r.cost.expect("cost");
     assert!(cost <= 7.139 + 1e-3, "cost {cost}");
     assert!(cost >= r.relaxation_cost.expect("bound") - 1e-5);
-    assert!(r.check.expect("check").passed);
-    assert!(r.candidates.iter().any(|c| c.status.contains("local search")));
+    assert!(r.check.as_ref().expect("check").passed);
+    let found = r.candidates.iter().find(|c| c.status.contains("local search")).expect("local search");
+    // Neighbours whose chord bound is above the best cost are skipped: the same result as
+    // solving them all, with fewer solves.
+    let all = plan(&problem, &PlannerSettings { prune: false, ..PlannerSettings::default() });
+    assert_eq!((&r.path, r.cost), (&all.path, all.cost));
+    let skipped: usize =
+        found.status.split(", ").nth(2).and_then(|t| t.split(' ').next()?.parse().ok()).expect("count");
+    assert!(skipped > 0, "{}", found.status);
+    assert!(all.candidates.iter().any(|c| c.status.contains("0 of them skipped")));
 }
 
 #[test]

@@ -48,28 +48,42 @@ fn neighbours(
         .collect()
 }
 
+/// A lower bound on a path's restriction cost (`None`: no bound known).
+pub type LowerBound<'a> = &'a (dyn Fn(&[EdgeId]) -> Option<f64> + Sync);
+
 /// Improves `start` by at most `rounds` rounds of best-improvement local search over the
-/// `active` edges; returns the best restriction found and the number of paths evaluated.
+/// `active` edges; returns the best restriction found, the number of paths evaluated and how
+/// many of them were skipped because `lower_bound` put them above the best cost by more
+/// than 1e-6 relative (they could not improve it, so the result is the same without them).
 pub fn improve_path(
     graph: &Graph,
     active: &[bool],
     start: Restriction,
     rounds: usize,
     settings: &ConicSettings,
-) -> (Restriction, usize) {
+    lower_bound: Option<LowerBound>,
+) -> (Restriction, usize, usize) {
     let by_pair: HashMap<(VertexId, VertexId), EdgeId> =
         graph.edges.iter().enumerate().filter(|(e, _)| active[*e]).map(|(e, x)| ((x.u, x.v), e)).collect();
     let mut best = start;
     let mut seen: HashSet<Vec<EdgeId>> = HashSet::from([best.edges.clone()]);
-    let mut evaluated = 0;
+    let (mut evaluated, skipped) = (0, std::sync::atomic::AtomicUsize::new(0));
     for _ in 0..rounds {
         let cands: Vec<Vec<EdgeId>> = neighbours(graph, &by_pair, &path_vertices(graph, &best.edges))
             .into_iter()
             .filter(|p| seen.insert(p.clone()))
             .collect();
         evaluated += cands.len();
+        let cutoff = best.cost + 1e-6 * best.cost.abs().max(1.0);
         let round_best = cands
             .par_iter()
+            .filter(|p| {
+                let hopeless = lower_bound.and_then(|lb| lb(p)).is_some_and(|b| b > cutoff);
+                if hopeless {
+                    skipped.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                }
+                !hopeless
+            })
             .map(|p| solve_restriction(graph, p, settings))
             .filter(|r| r.solution.is_solved())
             .min_by(|a, b| a.cost.total_cmp(&b.cost));
@@ -78,5 +92,5 @@ pub fn improve_path(
             _ => break,
         }
     }
-    (best, evaluated)
+    (best, evaluated, skipped.into_inner())
 }

@@ -37,6 +37,8 @@ pub struct Drawn {
     pub upper: f64,
     /// The guessed path, when it was added to the drawn ones.
     pub added_guess: Option<Vec<EdgeId>>,
+    /// The chord bound, when pruning used one.
+    pub bound: Option<Arc<ChordBound>>,
 }
 
 /// The restrictions of the drawn `paths`, reusing `guessed` (the guessed path's restriction
@@ -114,7 +116,7 @@ pub fn rounded_restrictions(
             solve_restrictions(g, &kept, guessed.as_ref(), settings)
         }
     };
-    Drawn { restrictions, pruned, upper, added_guess }
+    Drawn { restrictions, pruned, upper, added_guess, bound }
 }
 
 /// The restrictions of `paths`, in parallel, reusing `guessed` where it is one of them. The

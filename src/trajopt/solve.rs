@@ -17,8 +17,8 @@ use super::transcribe::{
 use crate::bezier::BezierCurve;
 use crate::conic::{ConicSettings, ConicStatus};
 use crate::gcs::{
-    improve_path, path_vertices, round_paths_with_costs, solve_relaxation, Formulation, RelaxationSettings,
-    Restriction, RoundingSettings,
+    improve_path, local_search::LowerBound, path_vertices, round_paths_with_costs, solve_relaxation,
+    Formulation, RelaxationSettings, Restriction, RoundingSettings,
 };
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -441,7 +441,7 @@ fn plan_graph(
     let prune = settings.prune && !problem.solver.nonlinear;
     let drawn_paths = paths.len();
     let drawn = rounded_restrictions(&inputs, paths, guessed.as_ref(), prefetch.as_ref(), prune, &mut stats);
-    let Drawn { restrictions, pruned, upper, added_guess } = drawn;
+    let Drawn { restrictions, pruned, upper, added_guess, bound } = drawn;
     timing.rounding = t2.elapsed().as_secs_f64();
     stats.restriction_solver_s = restrictions.iter().map(|r| r.solution.solve_time_s).sum();
 
@@ -480,13 +480,18 @@ fn plan_graph(
     if let (Some(i), true) = (best, problem.solver.local_search > 0) {
         let t_ls = Instant::now();
         let start = restrictions[i].clone();
-        let (improved, evaluated) =
-            improve_path(g, active, start, problem.solver.local_search, &settings.restriction);
+        let rs = &settings.restriction;
+        let lower = |p: &[usize]| bound.as_ref().and_then(|b| b.lower_bound(p, rs));
+        let lower: Option<LowerBound> = bound.is_some().then_some(&lower);
+        let (improved, evaluated, skipped) =
+            improve_path(g, active, start, problem.solver.local_search, rs, lower);
         if improved.cost < restrictions[i].cost {
             candidates.push(Candidate {
                 path: region_path(tr, &improved.vertices),
                 cost: Some(improved.cost),
-                status: format!("solved (local search, {evaluated} paths tried)"),
+                status: format!(
+                    "solved (local search, {evaluated} paths tried, {skipped} of them skipped by their chord bounds)"
+                ),
                 time_s: t_ls.elapsed().as_secs_f64(),
             });
             restrictions[i] = improved;
