@@ -2,7 +2,7 @@
 //! restriction of each neighbouring path (in parallel), keep the best, repeat.
 
 use super::graph::{EdgeId, Graph, VertexId};
-use super::restriction::{path_vertices, solve_restriction, Restriction};
+use super::restriction::{cannot_beat, path_vertices, solve_restriction, Restriction};
 use crate::conic::ConicSettings;
 use rayon::prelude::*;
 use std::collections::{HashMap, HashSet};
@@ -53,8 +53,8 @@ pub type LowerBound<'a> = &'a (dyn Fn(&[EdgeId]) -> Option<f64> + Sync);
 
 /// Improves `start` by at most `rounds` rounds of best-improvement local search over the
 /// `active` edges; returns the best restriction found, the number of paths evaluated and how
-/// many of them were skipped because `lower_bound` put them above the best cost by more
-/// than 1e-6 relative (they could not improve it, so the result is the same without them).
+/// many of them were skipped because `lower_bound` put them above the best cost (see
+/// [`cannot_beat`]: they could not improve it, so the result is the same without them).
 pub fn improve_path(
     graph: &Graph,
     active: &[bool],
@@ -74,11 +74,10 @@ pub fn improve_path(
             .filter(|p| seen.insert(p.clone()))
             .collect();
         evaluated += cands.len();
-        let cutoff = best.cost + 1e-6 * best.cost.abs().max(1.0);
         let round_best = cands
             .par_iter()
             .filter(|p| {
-                let hopeless = lower_bound.and_then(|lb| lb(p)).is_some_and(|b| b > cutoff);
+                let hopeless = lower_bound.and_then(|lb| lb(p)).is_some_and(|b| cannot_beat(b, best.cost));
                 if hopeless {
                     skipped.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 }

@@ -16,5 +16,7 @@ pub use graph::{AffineExpr, ConeType, Constraint, Cost, Edge, EdgeId, Graph, Ver
 pub use local_search::improve_path;
 pub use paths::{k_shortest_paths, shortest_path};
 pub use relaxation::{solve_relaxation, Formulation, Relaxation, RelaxationSettings};
-pub use restriction::{build_restriction, path_cost, path_vertices, solve_restriction, Restriction};
+pub use restriction::{
+    build_restriction, cannot_beat, path_cost, path_vertices, solve_restriction, Restriction,
+};
 pub use rounding::{round_paths, round_paths_with_costs, RoundingSettings};

@@ -145,6 +145,12 @@ pub fn solve_restriction(graph: &Graph, edges: &[EdgeId], settings: &ConicSettin
     }
 }
 
+/// Whether a path whose restriction costs at least `bound` cannot beat a path of cost `cost`,
+/// with a margin of 1e-6 relative for the solvers' tolerances (1e-7).
+pub fn cannot_beat(bound: f64, cost: f64) -> bool {
+    bound > cost + 1e-6 * cost.abs().max(1.0)
+}
+
 /// Cost of given vertex values on a path, evaluated directly from the graph's costs
 /// (independent of the solver's objective).
 pub fn path_cost(graph: &Graph, edges: &[EdgeId], values: &[Vec<f64>]) -> f64 {

@@ -17,7 +17,7 @@
 use super::problem::Problem;
 use super::transcribe::{transcribe_with, IntersectionCache, Transcription, TranscriptionSettings};
 use crate::conic::{ConicSettings, ConicStatus};
-use crate::gcs::{solve_restriction, EdgeId};
+use crate::gcs::{cannot_beat, solve_restriction, Cost, EdgeId, Graph};
 use rayon::prelude::*;
 
 /// The chord program of a problem, on a graph with the same vertices and edges.
@@ -69,11 +69,11 @@ const MAX_SIZE_RATIO: f64 = 0.5;
 
 /// Rows of every vertex's and edge's constraints and costs, without the rows that the
 /// restrictions add lazily.
-fn initial_rows(g: &crate::gcs::Graph) -> usize {
-    let cost_rows = |c: &crate::gcs::Cost| match c {
-        crate::gcs::Cost::Linear(_) => 1,
-        crate::gcs::Cost::Norm(rows) => rows.len() + 1,
-        crate::gcs::Cost::QuadOverLin { num, .. } => num.len() + 2,
+fn initial_rows(g: &Graph) -> usize {
+    let cost_rows = |c: &Cost| match c {
+        Cost::Linear(_) => 1,
+        Cost::Norm(rows) => rows.len() + 1,
+        Cost::QuadOverLin { num, .. } => num.len() + 2,
     };
     let vertices = g.vertices.iter().map(|v| {
         v.constraints.iter().map(|c| c.rows.len()).sum::<usize>()
@@ -84,12 +84,6 @@ fn initial_rows(g: &crate::gcs::Graph) -> usize {
             + e.costs.iter().map(cost_rows).sum::<usize>()
     });
     vertices.chain(edges).sum()
-}
-
-/// Whether a path of chord bound `bound` cannot beat a trajectory of cost `upper`, with a
-/// margin of 1e-6 relative for the solvers' tolerances (1e-7).
-pub fn cannot_win(bound: f64, upper: f64) -> bool {
-    bound > upper + 1e-6 * upper.abs().max(1.0)
 }
 
 /// For each of `paths`: its chord bound when it cannot win against `upper` (the cost of a
@@ -111,7 +105,7 @@ pub fn prune(
         paths.iter().map(one).collect()
     };
     let upper = upper();
-    (bounds.into_iter().map(|b| b.filter(|&b| cannot_win(b, upper))).collect(), upper)
+    (bounds.into_iter().map(|b| b.filter(|&b| cannot_beat(b, upper))).collect(), upper)
 }
 
 /// `p` with chords for segments (see the module documentation).
@@ -225,8 +219,8 @@ mod tests {
         // at both ends and the regularization cost what the chords (6.26) do not see.
         assert!(lb <= exact.cost + 1e-6, "bound {lb} above the restriction's {}", exact.cost);
         assert!(lb >= 1.0 + 3.0, "at least the two chords' lengths: {lb}");
-        assert!(!cannot_win(lb, exact.cost));
-        assert!(cannot_win(exact.cost * 1.01, exact.cost));
+        assert!(!cannot_beat(lb, exact.cost));
+        assert!(cannot_beat(exact.cost * 1.01, exact.cost));
 
         // Without the acceleration bound, the regularization, the zero velocities and C2,
         // time and length with velocity bounds only: the bound is the restriction's cost.

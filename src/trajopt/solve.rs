@@ -51,9 +51,10 @@ pub struct PlannerSettings {
     /// there too; reused if the rounding draws that path (default true; results are the same
     /// either way).
     pub speculate: bool,
-    /// Convex plans: skip the rounded paths whose chord bound (see [`ChordBound`]) is above
-    /// the guessed path's restriction cost; they cannot win (default true; the result is the
-    /// same either way, the pruned candidates are listed as such).
+    /// Convex plans: skip the rounded paths whose chord bound (a lower bound on their
+    /// restriction cost, `trajopt/chord.rs`) is above the guessed path's restriction cost,
+    /// which then joins the candidates; they cannot win (default true; the result is never
+    /// worse, the pruned candidates are listed as such).
     pub prune: bool,
     /// Tolerances of the relaxation of nonlinear problems (default 1e-3). Its flows only
     /// rank the candidates, and with the surrogates its value bounds no refined cost; every
