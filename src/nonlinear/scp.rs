@@ -145,6 +145,18 @@ pub struct ScpSettings {
     /// flat along the settled objective and each step wanders there, so the last violation of
     /// curved equalities shrinks only linearly.
     pub tail_proximal: f64,
+    /// Inexact models far from feasibility: a model at an iterate of largest violation v is
+    /// solved to tolerances `clamp(subproblem_tol_per_violation · v, conic tol,
+    /// subproblem_tol_max)` (gap and feasibility alike), so the first, rough steps take fewer
+    /// interior-point iterations while the last ones, at small v, keep the full accuracy
+    /// (default 1e-2; 0: always `conic`'s tolerances). Measured against exact models
+    /// (interleaved CPU medians): `2d_ngcs` −18 %, `2d_multi` −13 %, `2d_passage` −60 %
+    /// (127 → 43 convex solves), the iiwa tour and `uav_minsnap` within ±6 %, `uav_ngcs`
+    /// +19 % (22 → 26 solves, cost +3e-5 relative).
+    pub subproblem_tol_per_violation: f64,
+    /// Loosest tolerance of an inexact model (default 1e-4; 1e-3 doubled the iiwa tour's
+    /// convex solves).
+    pub subproblem_tol_max: f64,
     /// Settings of every convex subproblem (default tolerances 1e-9, no iterative refinement
     /// until a subproblem is troubled — reduced accuracy or solved only on the repeat with
     /// refinement —, then refinement for the rest of the run: 20-30 % faster on the 2-D and
@@ -172,6 +184,8 @@ impl Default for ScpSettings {
             second_order_correction: true,
             failures_with_feasible: 2,
             tail_proximal: 0.0,
+            subproblem_tol_per_violation: 1e-2,
+            subproblem_tol_max: 1e-4,
             conic: ConicSettings {
                 tol_gap_abs: 1e-9,
                 tol_gap_rel: 1e-9,
@@ -389,6 +403,20 @@ const TAIL_BELOW: f64 = 1e-2;
 /// Refinement steps of the subproblems after one without refinement was troubled.
 const REFINEMENT_AFTER_TROUBLE: u32 = 10;
 
+/// The convex solver's settings for a model at an iterate of largest violation `violation`
+/// (see `ScpSettings::subproblem_tol_per_violation`): never tighter than `s.conic`.
+fn model_settings(s: &ScpSettings, violation: f64) -> ConicSettings {
+    let mut conic = s.conic.clone();
+    let loose = s.subproblem_tol_per_violation * violation;
+    if loose.is_finite() && loose > conic.tol_feas {
+        let t = loose.min(s.subproblem_tol_max.max(conic.tol_feas));
+        conic.tol_gap_abs = conic.tol_gap_abs.max(t);
+        conic.tol_gap_rel = conic.tol_gap_rel.max(t);
+        conic.tol_feas = t;
+    }
+    conic
+}
+
 /// Runs SCP from `x0`.
 pub fn solve_scp(p: &mut impl NonlinearProgram, x0: &[f64], s: &ScpSettings) -> ScpResult {
     solve_scp_with(p, x0, s, &|_, _| false)
@@ -434,7 +462,7 @@ pub fn solve_scp_with(
         let merit = ev.objective + mu * ev.total_violation;
         let prox = if tail { s.tail_proximal * scale } else { 0.0 };
         iterations += 1;
-        let mut conic = s.conic.clone();
+        let mut conic = model_settings(s, ev.max_violation);
         if troubled {
             conic.refinement_max_iter = conic.refinement_max_iter.max(REFINEMENT_AFTER_TROUBLE);
         }
@@ -592,6 +620,23 @@ mod tests {
         let f_opt = 2.0 * (2.0 - opt).powi(2);
         assert!((r.objective - f_opt).abs() < 1e-6, "{} vs {f_opt}", r.objective);
         assert!(r.violation <= 1e-7);
+    }
+
+    #[test]
+    fn models_far_from_feasibility_are_solved_loosely_and_near_it_exactly() {
+        let s = ScpSettings::default();
+        let tol = |v: f64| model_settings(&s, v).tol_feas;
+        assert_eq!(tol(0.0), s.conic.tol_feas);
+        assert_eq!(tol(1e-7), s.conic.tol_feas, "near feasibility the conic tolerance stays");
+        assert!((tol(1e-4) - 1e-6).abs() < 1e-18);
+        assert_eq!(tol(0.5), s.subproblem_tol_max);
+        assert_eq!(tol(f64::INFINITY), s.conic.tol_feas, "no finite scale: exact");
+        let exact = ScpSettings { subproblem_tol_per_violation: 0.0, ..s.clone() };
+        assert_eq!(model_settings(&exact, 0.5).tol_feas, s.conic.tol_feas);
+        // Inexact early models change neither the optimum nor the feasibility of the result.
+        let (a, b) = (solve_scp(&mut Circle, &[-1.0, 0.3], &s), solve_scp(&mut Circle, &[-1.0, 0.3], &exact));
+        assert_eq!((a.status, b.status), (ScpStatus::Converged, ScpStatus::Converged));
+        assert!((a.objective - b.objective).abs() < 1e-7, "{} vs {}", a.objective, b.objective);
     }
 
     /// min x over [−10, 10], no nonconvex rows: flat but for its slope, like a settled tail.
