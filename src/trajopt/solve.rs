@@ -32,16 +32,15 @@ pub struct PlannerSettings {
     pub transcription: TranscriptionSettings,
     /// The relaxation.
     pub relaxation: RelaxationSettings,
-    /// The restrictions of rounded paths (default: [`ConicSettings::default`] without
-    /// iterative refinement, 30 % faster on the benchmarks with the same costs; tolerances
-    /// 1e-6 would save another 10 %, but leave the optimum's flat directions unsettled: a
-    /// straight `2d_gcs` segment then bows by 1.1e-4 m instead of 5e-5).
+    /// The restrictions of rounded paths, and of the paths that warm-start the nonlinear
+    /// refinement (default: [`ConicSettings::default`] without iterative refinement, 30 %
+    /// faster on the convex benchmarks with the same costs; tolerances 1e-6 would save another
+    /// 10 %, but leave the optimum's flat directions unsettled: a straight `2d_gcs` segment
+    /// then bows by 1.1e-4 m instead of 5e-5). For nonlinear problems the restrictions took
+    /// half as long without refinement (`2d_ngcs`: 19-28 → 10-15 ms for four), CPU −7 % on
+    /// `2d_ngcs`, `2d_multi` and `uav_ngcs`, and every NGCS benchmark's cost the same or
+    /// lower (the refinement's SCP with inexact early models; interleaved medians).
     pub restriction: ConicSettings,
-    /// The restrictions of rounded paths when they warm-start the nonlinear refinement
-    /// (default [`ConicSettings::default`], with iterative refinement: the SCP's local optimum
-    /// follows the warm start's last digits, and on `uav_ngcs` the refined start was both
-    /// cheaper and faster to refine; restrictions are under 3 % of a nonlinear plan's time).
-    pub restriction_for_nonlinear: ConicSettings,
     /// Rounding; `max_rounded_paths`, `max_rounding_trials` and `seed` are taken from the problem.
     pub rounding: RoundingSettings,
     /// The nonlinear refinement of rounded paths (when the problem asks for it).
@@ -73,7 +72,6 @@ impl Default for PlannerSettings {
             transcription: TranscriptionSettings::default(),
             relaxation: RelaxationSettings::default(),
             restriction: ConicSettings { refinement_max_iter: 0, ..ConicSettings::default() },
-            restriction_for_nonlinear: ConicSettings::default(),
             rounding: RoundingSettings::default(),
             nonlinear: RefineSettings::default(),
             speculate: true,
@@ -306,7 +304,7 @@ fn plan_whole(
     let speculate = settings.speculate && rayon::current_num_threads() > 1;
     let prefetch = speculate && !problem.solver.nonlinear && rayon::current_thread_index().is_none();
     std::thread::scope(|scope| {
-        let rs = restriction_settings(problem, settings, end);
+        let rs = restriction_settings(settings, end);
         let spec = (speculate && !prefetch).then(|| {
             let refine = problem.solver.nonlinear.then(|| nonlinear_settings(settings, end));
             Speculation::start(scope, problem, &tr, &active, rs.clone(), refine, &cancel)
@@ -323,16 +321,8 @@ fn plan_whole(
 }
 
 /// The restrictions' solver settings.
-fn restriction_settings(
-    problem: &Problem,
-    settings: &PlannerSettings,
-    end: Option<Instant>,
-) -> ConicSettings {
-    let mut rs = if problem.solver.nonlinear {
-        settings.restriction_for_nonlinear.clone()
-    } else {
-        settings.restriction.clone()
-    };
+fn restriction_settings(settings: &PlannerSettings, end: Option<Instant>) -> ConicSettings {
+    let mut rs = settings.restriction.clone();
     rs.time_limit_s = rs.time_limit_s.min(remaining(end));
     rs
 }
@@ -367,7 +357,7 @@ fn plan_graph(
         relax_settings.copy_rows_max = relax_settings.copy_rows_max.min(settings.nonlinear_copy_rows_max);
     }
     relax_settings.conic.time_limit_s = relax_settings.conic.time_limit_s.min(remaining(end));
-    let restriction_settings = || restriction_settings(problem, settings, end);
+    let restriction_settings = || restriction_settings(settings, end);
     let relax = solve_relaxation(g, tr.source, tr.target, active, &relax_settings);
     let guessed = spec.as_ref().and_then(|s| s.restriction());
     // The guessed path leads the nonlinear refinement whether speculated or not.
