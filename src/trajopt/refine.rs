@@ -542,6 +542,12 @@ fn violations(prog: &mut PathProgram, x: &[f64]) -> (f64, f64) {
     (worst(RowKind::Eq), worst(RowKind::Le).max(lazy))
 }
 
+/// Largest violation left after an SCP run that is not polished: the polish's own convex
+/// solve ends at 1e-8 to 1e-13 on the NGCS benchmarks, so below this a polish is a solve for
+/// nothing. After a tightening the violation is usually there already (`2d_ngcs` 1e-10,
+/// `2d_passage` 2.5e-10, the iiwa tour 7e-11), and the polish is the last solve of the plan.
+const POLISHED: f64 = 1e-8;
+
 /// A candidate within this violation of its rows may still reach feasibility with the
 /// longer `tighten` run.
 pub const NEARLY_FEASIBLE: f64 = 1e-3;
@@ -643,7 +649,7 @@ pub fn refine_path(
     let mut x = r.x;
     let mut solves = r.iterations;
     let before = max_violation(&mut prog, &x);
-    if x.iter().all(|v| v.is_finite()) && before > 0.0 {
+    if x.iter().all(|v| v.is_finite()) && before > POLISHED {
         solves += 1;
         match polish(&mut prog, &x, &scp.conic, deadline) {
             Some(p) if max_violation(&mut prog, &p) <= before => {
