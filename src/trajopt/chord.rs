@@ -17,7 +17,7 @@
 use super::problem::Problem;
 use super::transcribe::{transcribe_with, IntersectionCache, Transcription, TranscriptionSettings};
 use crate::conic::{ConicSettings, ConicStatus};
-use crate::gcs::{cannot_beat, solve_restriction, Cost, EdgeId, Graph};
+use crate::gcs::{cannot_beat, solve_restriction, Constraint, Cost, EdgeId, Graph};
 use rayon::prelude::*;
 
 /// The chord program of a problem, on a graph with the same vertices and edges.
@@ -75,15 +75,11 @@ fn initial_rows(g: &Graph) -> usize {
         Cost::Norm(rows) => rows.len() + 1,
         Cost::QuadOverLin { num, .. } => num.len() + 2,
     };
-    let vertices = g.vertices.iter().map(|v| {
-        v.constraints.iter().map(|c| c.rows.len()).sum::<usize>()
-            + v.costs.iter().map(cost_rows).sum::<usize>()
-    });
-    let edges = g.edges.iter().map(|e| {
-        e.constraints.iter().map(|c| c.rows.len()).sum::<usize>()
-            + e.costs.iter().map(cost_rows).sum::<usize>()
-    });
-    vertices.chain(edges).sum()
+    let rows = |constraints: &[Constraint], costs: &[Cost]| {
+        constraints.iter().map(|c| c.rows.len()).sum::<usize>() + costs.iter().map(cost_rows).sum::<usize>()
+    };
+    let vertices = g.vertices.iter().map(|v| rows(&v.constraints, &v.costs));
+    vertices.chain(g.edges.iter().map(|e| rows(&e.constraints, &e.costs))).sum()
 }
 
 /// For each of `paths`: its chord bound when it cannot win against `upper` (the cost of a

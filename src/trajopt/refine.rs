@@ -544,8 +544,9 @@ fn violations(prog: &mut PathProgram, x: &[f64]) -> (f64, f64) {
 
 /// An SCP run that ends with its largest scaled violation at or below this is not polished:
 /// the polish's own convex solve ends at 1e-8 to 1e-13 on the NGCS benchmarks, so there it
-/// would be a solve for nothing. After a tightening the violation is usually there already (`2d_ngcs` 1e-10,
-/// `2d_passage` 2.5e-10, the iiwa tour 7e-11), and the polish is the last solve of the plan.
+/// would be a solve for nothing. After a tightening the violation is usually there already
+/// (`2d_ngcs` 1e-10, `2d_passage` 2.5e-10, the iiwa tour 7e-11), and the polish would be the
+/// plan's last solve.
 const POLISHED: f64 = 1e-8;
 
 /// A candidate within this violation of its rows may still reach feasibility with the

@@ -357,7 +357,6 @@ fn plan_graph(
         relax_settings.copy_rows_max = relax_settings.copy_rows_max.min(settings.nonlinear_copy_rows_max);
     }
     relax_settings.conic.time_limit_s = relax_settings.conic.time_limit_s.min(remaining(end));
-    let restriction_settings = || restriction_settings(settings, end);
     let relax = solve_relaxation(g, tr.source, tr.target, active, &relax_settings);
     let guessed = spec.as_ref().and_then(|s| s.restriction());
     // The guessed path leads the nonlinear refinement whether speculated or not.
@@ -428,7 +427,7 @@ fn plan_graph(
             .take(wanted)
             .collect();
     stats.rounding_draw_s = t_draw.elapsed().as_secs_f64();
-    let inputs = Inputs { problem, tr, cache, active, settings: &restriction_settings() };
+    let inputs = Inputs { problem, tr, cache, active, settings: &restriction_settings(settings, end) };
     let prune = settings.prune && !problem.solver.nonlinear;
     let drawn_paths = paths.len();
     let drawn = rounded_restrictions(&inputs, paths, guessed.as_ref(), prefetch.as_ref(), prune, &mut stats);
