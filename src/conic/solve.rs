@@ -1,6 +1,7 @@
 //! Assembly into CSC and the Clarabel call.
 
 use super::program::{ConeKind, ConicProgram};
+use super::reuse::{Data, Pattern, SolverReuse};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -229,7 +230,19 @@ impl ConicProgram {
 
     /// Solves the program with Clarabel (direct LDLᵀ by qdldl).
     pub fn solve(&self, settings: &ConicSettings) -> ConicSolution {
-        let first = self.solve_once(settings);
+        self.solve_with(settings, None)
+    }
+
+    /// Like [`solve`](Self::solve), with the solver kept in `reuse` when the previous program
+    /// solved there had this one's sparsity pattern (see [`SolverReuse`]); the solver is kept
+    /// there afterwards. Clarabel's presolve is off for these solves (it would change the
+    /// pattern).
+    pub fn solve_reusing(&self, settings: &ConicSettings, reuse: &mut SolverReuse) -> ConicSolution {
+        self.solve_with(settings, Some(reuse))
+    }
+
+    fn solve_with(&self, settings: &ConicSettings, mut reuse: Option<&mut SolverReuse>) -> ConicSolution {
+        let first = self.solve_once(settings, reuse.as_deref_mut());
         let retry = settings.refinement_max_iter == 0
             && (first.status == ConicStatus::Failed
                 || (first.status == ConicStatus::Limit
@@ -241,7 +254,8 @@ impl ConicProgram {
             status = first.raw_status.as_str(),
             "conic solve without refinement failed; again with it"
         );
-        let mut again = self.solve_once(&ConicSettings { refinement_max_iter: 10, ..settings.clone() });
+        let mut again =
+            self.solve_once(&ConicSettings { refinement_max_iter: 10, ..settings.clone() }, reuse);
         again.troubled = true;
         again.solve_time_s += first.solve_time_s;
         again.assembly_time_s += first.assembly_time_s;
@@ -249,7 +263,7 @@ impl ConicProgram {
         again
     }
 
-    fn solve_once(&self, settings: &ConicSettings) -> ConicSolution {
+    fn solve_once(&self, settings: &ConicSettings, mut reuse: Option<&mut SolverReuse>) -> ConicSolution {
         let t0 = Instant::now();
         let n = self.n_vars;
         let m = self.k.len();
@@ -288,7 +302,7 @@ impl ConicProgram {
             .time_limit(settings.time_limit_s)
             .verbose(settings.verbose)
             .equilibrate_enable(settings.equilibrate)
-            .presolve_enable(true)
+            .presolve_enable(reuse.is_none())
             .direct_solve_method("qdldl".to_string())
             .max_threads(1)
             .iterative_refinement_enable(settings.refinement_max_iter > 0)
@@ -300,7 +314,13 @@ impl ConicProgram {
             Ok(s) => s,
             Err(e) => return fail(format!("bad solver settings: {e}"), assembly),
         };
-        let mut solver = match DefaultSolver::new(&p, &self.q, &a, &b, &cones, cl_settings) {
+        let data = Data { p: &p, q: &self.q, a: &a, b: &b, cones: &cones };
+        let pattern = reuse.as_ref().map(|_| Pattern::of(&p, &a, &cones));
+        let solver = match (reuse.as_deref_mut(), &pattern) {
+            (Some(r), Some(pattern)) => r.solver(&data, pattern, cl_settings),
+            _ => DefaultSolver::new(&p, &self.q, &a, &b, &cones, cl_settings).map_err(|e| e.to_string()),
+        };
+        let mut solver = match solver {
             Ok(s) => s,
             Err(e) => return fail(format!("solver setup: {e}"), assembly),
         };
@@ -328,7 +348,7 @@ impl ConicProgram {
             }
             _ => ConicStatus::Failed,
         };
-        ConicSolution {
+        let out = ConicSolution {
             status,
             raw_status: format!("{:?}", sol.status),
             x: sol.x.clone(),
@@ -338,7 +358,11 @@ impl ConicProgram {
             solve_time_s: sol.solve_time,
             assembly_time_s: assembly,
             troubled: sol.status != SolverStatus::Solved,
+        };
+        if let (Some(r), Some(pattern)) = (reuse, pattern) {
+            r.keep(solver, pattern);
         }
+        out
     }
 
     fn solve_empty(&self, assembly: f64) -> ConicSolution {

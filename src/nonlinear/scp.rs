@@ -4,7 +4,7 @@
 //! steps are accepted when the merit `f + μ·Σ viol` drops by a fair share of what the model
 //! predicted, and the penalty μ grows until the violation is within tolerance.
 
-use crate::conic::{ConicProgram, ConicSettings, ConicStatus, Var};
+use crate::conic::{ConicProgram, ConicSettings, ConicStatus, SolverReuse, Var};
 use std::time::Instant;
 
 /// Whether a linearized row is an equality `g = 0` or an inequality `g ≤ 0`.
@@ -283,7 +283,13 @@ struct ModelParams<'a> {
     settings: &'a ConicSettings,
 }
 
-fn solve_model(p: &impl NonlinearProgram, x: &[f64], ev: &Eval, m: &ModelParams) -> Option<Step> {
+fn solve_model(
+    p: &impl NonlinearProgram,
+    x: &[f64],
+    ev: &Eval,
+    m: &ModelParams,
+    reuse: &mut SolverReuse,
+) -> Option<Step> {
     let ModelParams { trust, mu, prox, settings } = *m;
     let n = p.num_vars();
     let mut prog = ConicProgram::new();
@@ -327,7 +333,7 @@ fn solve_model(p: &impl NonlinearProgram, x: &[f64], ev: &Eval, m: &ModelParams)
             prog.add_objective_offset(w * x[j] * x[j]);
         }
     }
-    let mut sol = prog.solve(settings);
+    let mut sol = prog.solve_reusing(settings, reuse);
     if matches!(sol.status, ConicStatus::Failed | ConicStatus::Limit) && sol.raw_status != "MaxTime" {
         // Numerical trouble (short segments make rows of very different sizes): once more
         // with 100× looser tolerances before the trust region is shrunk.
@@ -337,7 +343,7 @@ fn solve_model(p: &impl NonlinearProgram, x: &[f64], ev: &Eval, m: &ModelParams)
             tol_feas: settings.tol_feas * 100.0,
             ..settings.clone()
         };
-        sol = prog.solve(&loose);
+        sol = prog.solve_reusing(&loose, reuse);
     }
     tracing::trace!(
         vars = prog.num_vars(),
@@ -382,10 +388,11 @@ fn solve_lazily(
     ev: &Eval,
     m: &ModelParams,
     iterations: &mut usize,
+    reuse: &mut SolverReuse,
 ) -> Option<Step> {
     let (mut its, mut troubled) = (0, false);
     for round in 0..10 {
-        let step = solve_model(p, x, ev, m)?;
+        let step = solve_model(p, x, ev, m, reuse)?;
         its += step.conic_iterations;
         troubled |= step.troubled;
         if round == 9 || !p.add_violated(&step.x) {
@@ -446,6 +453,8 @@ pub fn solve_scp_with(
     let mut tail = false;
     // Convex models in a row that could not be solved.
     let mut failures = 0;
+    // One solver for the run's models while their sparsity pattern stays the same.
+    let mut reuse = SolverReuse::default();
     let note_feasible = |x: &[f64], ev: &Eval, best: &mut Option<(Vec<f64>, f64, f64)>| {
         if ev.max_violation <= s.violation_tol && best.as_ref().is_none_or(|b| ev.objective < b.1) {
             *best = Some((x.to_vec(), ev.objective, ev.max_violation));
@@ -469,7 +478,7 @@ pub fn solve_scp_with(
         conic.time_limit_s =
             conic.time_limit_s.min((s.time_limit_s - start.elapsed().as_secs_f64()).max(1e-3));
         let params = ModelParams { trust, mu, prox, settings: &conic };
-        let Some(step) = solve_lazily(p, &x, &ev, &params, &mut iterations) else {
+        let Some(step) = solve_lazily(p, &x, &ev, &params, &mut iterations, &mut reuse) else {
             troubled = true;
             failures += 1;
             trust *= s.trust_shrink;
@@ -497,7 +506,7 @@ pub fn solve_scp_with(
                 // value at the trial point pulls the step back onto curved constraints.
                 let shifted = shift_rows(&ev, &evn, &x, &xn);
                 iterations += 1;
-                if let Some(c) = solve_lazily(p, &x, &shifted, &params, &mut iterations) {
+                if let Some(c) = solve_lazily(p, &x, &shifted, &params, &mut iterations, &mut reuse) {
                     conic_iterations += c.conic_iterations;
                     troubled |= c.troubled;
                     let xc = c.x;
@@ -567,6 +576,7 @@ pub fn solve_scp_with(
         mu = (mu * s.penalty_growth).min(mu_max);
         trust = trust.max(s.trust_init * 0.1);
     };
+    tracing::debug!(reused = reuse.reused, fresh = reuse.fresh, ?status, "scp solvers");
     let (x, objective, violation) = match (status, best) {
         (ScpStatus::Converged, _) | (_, None) => (x, ev.objective, ev.max_violation),
         (_, Some(b)) => b,
@@ -668,9 +678,9 @@ mod tests {
         let (x, conic) = ([3.0], ScpSettings::default().conic);
         let ev = evaluate(&Slope, &x);
         let model = |prox| ModelParams { trust: 1.0, mu: 1.0, prox, settings: &conic };
-        let with = solve_model(&Slope, &x, &ev, &model(0.5)).expect("solved");
+        let with = solve_model(&Slope, &x, &ev, &model(0.5), &mut SolverReuse::default()).expect("solved");
         assert!((with.x[0] - (3.0 - 4.0)).abs() < 1e-6, "{:?}", with.x);
-        let without = solve_model(&Slope, &x, &ev, &model(0.0)).expect("solved");
+        let without = solve_model(&Slope, &x, &ev, &model(0.0), &mut SolverReuse::default()).expect("solved");
         assert!((without.x[0] + 10.0).abs() < 1e-6, "{:?}", without.x);
     }
 

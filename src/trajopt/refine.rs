@@ -592,6 +592,7 @@ pub fn refine_path(
     abandon: &dyn Fn(f64, f64) -> bool,
 ) -> Refined {
     let (problem, tr, model) = (ctx.problem, ctx.tr, ctx.model);
+    let _span = tracing::debug_span!("refine", vertices = vertices.len(), tol = scp.violation_tol).entered();
     let start = std::time::Instant::now();
     let deadline = settings
         .time_limit_s

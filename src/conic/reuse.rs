@@ -1,0 +1,146 @@
+//! One Clarabel solver kept across programs of one sparsity pattern (an SCP run's models):
+//! a later program with the same pattern overwrites the kept solver's data instead of setting
+//! up a new solver, which saves the ordering (AMD), the symbolic factorization and the
+//! allocations. Its data are equilibrated afresh, exactly as a new solver would, so the
+//! result is the one a new solver gives.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::traits::ProblemData;
+use clarabel::solver::{
+    DefaultEquilibrationData, DefaultProblemData, DefaultSettings, DefaultSolver, SupportedConeT,
+};
+
+/// A solver kept for the next program of the same pattern; see the module documentation.
+#[derive(Default)]
+pub struct SolverReuse {
+    kept: Option<(DefaultSolver<f64>, Pattern)>,
+    /// Solves that reused the kept solver.
+    pub reused: usize,
+    /// Solves that set up a new solver.
+    pub fresh: usize,
+}
+
+/// What must agree for a kept solver to take new data.
+#[derive(PartialEq)]
+pub(super) struct Pattern {
+    p: (Vec<usize>, Vec<usize>),
+    a: (Vec<usize>, Vec<usize>),
+    m: usize,
+    cones: Vec<SupportedConeT<f64>>,
+}
+
+impl Pattern {
+    pub(super) fn of(p: &CscMatrix<f64>, a: &CscMatrix<f64>, cones: &[SupportedConeT<f64>]) -> Self {
+        Pattern {
+            p: (p.colptr.clone(), p.rowval.clone()),
+            a: (a.colptr.clone(), a.rowval.clone()),
+            m: a.m,
+            cones: cones.to_vec(),
+        }
+    }
+}
+
+/// The problem data of one solve, as Clarabel takes them.
+pub(super) struct Data<'a> {
+    pub p: &'a CscMatrix<f64>,
+    pub q: &'a [f64],
+    pub a: &'a CscMatrix<f64>,
+    pub b: &'a [f64],
+    pub cones: &'a [SupportedConeT<f64>],
+}
+
+impl SolverReuse {
+    /// A solver for `data`: the kept one with its data overwritten when `pattern` is the kept
+    /// one's and the settings may change as asked, else a new one.
+    pub(super) fn solver(
+        &mut self,
+        data: &Data,
+        pattern: &Pattern,
+        settings: DefaultSettings<f64>,
+    ) -> Result<DefaultSolver<f64>, String> {
+        if let Some((mut solver, kept)) = self.kept.take() {
+            if &kept == pattern && overwrite(&mut solver, data, settings.clone()) {
+                self.reused += 1;
+                return Ok(solver);
+            }
+        }
+        self.fresh += 1;
+        DefaultSolver::new(data.p, data.q, data.a, data.b, data.cones, settings).map_err(|e| e.to_string())
+    }
+
+    /// Keeps `solver` (just used for a program of `pattern`) for the next solve.
+    pub(super) fn keep(&mut self, solver: DefaultSolver<f64>, pattern: Pattern) {
+        self.kept = Some((solver, pattern));
+    }
+}
+
+/// Puts `data` into `solver`, equilibrated as a new solver would equilibrate them: the scaled
+/// data go in under an identity scaling (a product with 1, exact), then the new scaling is
+/// installed. False when Clarabel refuses the settings or the data.
+fn overwrite(solver: &mut DefaultSolver<f64>, data: &Data, settings: DefaultSettings<f64>) -> bool {
+    let mut fresh = DefaultProblemData::new(data.p, data.q, data.a, data.b, data.cones, &settings);
+    fresh.equilibrate(&solver.cones, &settings);
+    if solver.update_settings(settings).is_err() {
+        return false;
+    }
+    let (n, m) = (fresh.n, fresh.m);
+    let scaling = std::mem::replace(&mut fresh.equilibration, DefaultEquilibrationData::new(n, m));
+    solver.data.equilibration = DefaultEquilibrationData::new(n, m);
+    if solver.update_data(&fresh.P, &fresh.q, &fresh.A, &fresh.b).is_err() {
+        return false;
+    }
+    solver.data.equilibration = scaling;
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::conic::{ConicProgram, ConicSettings};
+
+    /// min (x−a)² + y s.t. y ≥ b·x, y ≥ −x, ‖(x, y)‖ ≤ 3: one pattern, data set by (a, b).
+    fn program(a: f64, b: f64) -> ConicProgram {
+        let mut p = ConicProgram::new();
+        let v = p.add_vars(2);
+        p.add_quadratic_cost(v, v, 2.0);
+        p.add_linear_cost(v, -2.0 * a);
+        p.add_linear_cost(v + 1, 1.0);
+        p.add_ge0(&[(v + 1, 1.0), (v, -b)], 0.0);
+        p.add_ge0(&[(v + 1, 1.0), (v, 1.0)], 0.0);
+        p.add_soc(&[(&[], 3.0), (&[(v, 1.0)], 0.0), (&[(v + 1, 1.0)], 0.0)]);
+        p
+    }
+
+    #[test]
+    fn a_reused_solver_gives_a_new_solvers_result_bit_for_bit() {
+        let s = ConicSettings::default();
+        let mut reuse = SolverReuse::default();
+        let first = program(1.0, 0.5).solve_reusing(&s, &mut reuse);
+        let (second, third) = (program(2.0, 0.25), program(-1.0, 2.0));
+        let reused = [second.solve_reusing(&s, &mut reuse), third.solve_reusing(&s, &mut reuse)];
+        assert_eq!((reuse.fresh, reuse.reused), (1, 2));
+        assert!(first.is_solved());
+        for (prog, r) in [second, third].iter().zip(&reused) {
+            // A new solver without presolve, as the reused one runs.
+            let alone = prog.solve_reusing(&s, &mut SolverReuse::default());
+            assert!(r.is_solved());
+            assert_eq!(r.iterations, alone.iterations);
+            assert_eq!(r.x, alone.x, "primal values differ");
+            assert_eq!(r.z, alone.z, "dual values differ");
+        }
+        assert!((reused[0].x[0] - first.x[0]).abs() > 0.1, "the data did change");
+    }
+
+    #[test]
+    fn another_pattern_gets_a_new_solver() {
+        let s = ConicSettings::default();
+        let mut reuse = SolverReuse::default();
+        program(1.0, 0.5).solve_reusing(&s, &mut reuse);
+        let mut other = program(1.0, 0.5);
+        let w = other.add_vars(1);
+        other.add_bounds(w, -1.0, 1.0);
+        let r = other.solve_reusing(&s, &mut reuse);
+        assert!(r.is_solved());
+        assert_eq!((reuse.fresh, reuse.reused), (2, 0));
+    }
+}
