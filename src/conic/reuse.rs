@@ -11,8 +11,8 @@ use clarabel::solver::{
 };
 
 /// A solver kept for the next program of the same pattern; see the module documentation.
-#[derive(Default)]
 pub struct SolverReuse {
+    enabled: bool,
     kept: Option<(DefaultSolver<f64>, Pattern)>,
     /// Solves that reused the kept solver.
     pub reused: usize,
@@ -49,7 +49,19 @@ pub(super) struct Data<'a> {
     pub cones: &'a [SupportedConeT<f64>],
 }
 
+impl Default for SolverReuse {
+    fn default() -> Self {
+        Self::new(true)
+    }
+}
+
 impl SolverReuse {
+    /// Keeps solvers when `enabled`; otherwise every solve sets up a new solver (with the same
+    /// settings, presolve off), for comparison.
+    pub fn new(enabled: bool) -> Self {
+        SolverReuse { enabled, kept: None, reused: 0, fresh: 0 }
+    }
+
     /// A solver for `data`: the kept one with its data overwritten when `pattern` is the kept
     /// one's and the settings may change as asked, else a new one.
     pub(super) fn solver(
@@ -58,7 +70,7 @@ impl SolverReuse {
         pattern: &Pattern,
         settings: DefaultSettings<f64>,
     ) -> Result<DefaultSolver<f64>, String> {
-        if let Some((mut solver, kept)) = self.kept.take() {
+        if let Some((mut solver, kept)) = self.kept.take().filter(|_| self.enabled) {
             if &kept == pattern && overwrite(&mut solver, data, settings.clone()) {
                 self.reused += 1;
                 return Ok(solver);
@@ -70,7 +82,9 @@ impl SolverReuse {
 
     /// Keeps `solver` (just used for a program of `pattern`) for the next solve.
     pub(super) fn keep(&mut self, solver: DefaultSolver<f64>, pattern: Pattern) {
-        self.kept = Some((solver, pattern));
+        if self.enabled {
+            self.kept = Some((solver, pattern));
+        }
     }
 }
 
@@ -122,7 +136,7 @@ mod tests {
         assert!(first.is_solved());
         for (prog, r) in [second, third].iter().zip(&reused) {
             // A new solver without presolve, as the reused one runs.
-            let alone = prog.solve_reusing(&s, &mut SolverReuse::default());
+            let alone = prog.solve_reusing(&s, &mut SolverReuse::new(false));
             assert!(r.is_solved());
             assert_eq!(r.iterations, alone.iterations);
             assert_eq!(r.x, alone.x, "primal values differ");

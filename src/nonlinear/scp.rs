@@ -157,6 +157,10 @@ pub struct ScpSettings {
     /// Loosest tolerance of an inexact model (default 1e-4; 1e-3 doubled the iiwa tour's
     /// convex solves).
     pub subproblem_tol_max: f64,
+    /// Keep one Clarabel solver across the run's models while their sparsity pattern stays the
+    /// same (default true; see [`SolverReuse`]): the results are bit for bit those of a new
+    /// solver per model, without its ordering and symbolic factorization (`2d_ngcs` −5 % CPU).
+    pub reuse_solvers: bool,
     /// Settings of every convex subproblem (default tolerances 1e-9, no iterative refinement
     /// until a subproblem is troubled — reduced accuracy or solved only on the repeat with
     /// refinement —, then refinement for the rest of the run: 20-30 % faster on the 2-D and
@@ -186,6 +190,7 @@ impl Default for ScpSettings {
             tail_proximal: 0.0,
             subproblem_tol_per_violation: 1e-2,
             subproblem_tol_max: 1e-4,
+            reuse_solvers: true,
             conic: ConicSettings {
                 tol_gap_abs: 1e-9,
                 tol_gap_rel: 1e-9,
@@ -234,6 +239,8 @@ pub struct ScpResult {
     pub penalty: f64,
     /// Interior-point iterations over all subproblems.
     pub conic_iterations: u32,
+    /// Subproblems solved by the kept solver (see [`ScpSettings::reuse_solvers`]).
+    pub solvers_reused: usize,
 }
 
 impl ScpResult {
@@ -454,7 +461,7 @@ pub fn solve_scp_with(
     // Convex models in a row that could not be solved.
     let mut failures = 0;
     // One solver for the run's models while their sparsity pattern stays the same.
-    let mut reuse = SolverReuse::default();
+    let mut reuse = SolverReuse::new(s.reuse_solvers);
     let note_feasible = |x: &[f64], ev: &Eval, best: &mut Option<(Vec<f64>, f64, f64)>| {
         if ev.max_violation <= s.violation_tol && best.as_ref().is_none_or(|b| ev.objective < b.1) {
             *best = Some((x.to_vec(), ev.objective, ev.max_violation));
@@ -581,7 +588,16 @@ pub fn solve_scp_with(
         (ScpStatus::Converged, _) | (_, None) => (x, ev.objective, ev.max_violation),
         (_, Some(b)) => b,
     };
-    ScpResult { status, x, objective, violation, iterations, penalty: mu, conic_iterations }
+    ScpResult {
+        status,
+        x,
+        objective,
+        violation,
+        iterations,
+        penalty: mu,
+        conic_iterations,
+        solvers_reused: reuse.reused,
+    }
 }
 
 #[cfg(test)]
@@ -647,6 +663,21 @@ mod tests {
         let (a, b) = (solve_scp(&mut Circle, &[-1.0, 0.3], &s), solve_scp(&mut Circle, &[-1.0, 0.3], &exact));
         assert_eq!((a.status, b.status), (ScpStatus::Converged, ScpStatus::Converged));
         assert!((a.objective - b.objective).abs() < 1e-7, "{} vs {}", a.objective, b.objective);
+    }
+
+    #[test]
+    fn a_kept_solver_changes_no_bit_of_the_run() {
+        let on = ScpSettings { tail_proximal: 0.1, ..ScpSettings::default() };
+        let off = ScpSettings { reuse_solvers: false, ..on.clone() };
+        let (a, b) = (solve_scp(&mut Circle, &[-1.0, 0.3], &on), solve_scp(&mut Circle, &[-1.0, 0.3], &off));
+        assert!(a.solvers_reused > 0, "the models share a pattern: {a:?}");
+        assert_eq!(b.solvers_reused, 0);
+        assert_eq!(
+            (a.status, a.iterations, a.conic_iterations),
+            (b.status, b.iterations, b.conic_iterations)
+        );
+        assert_eq!(a.x, b.x);
+        assert_eq!(a.objective.to_bits(), b.objective.to_bits());
     }
 
     /// min x over [−10, 10], no nonconvex rows: flat but for its slope, like a settled tail.
