@@ -1,8 +1,11 @@
-//! One Clarabel solver kept across programs of one sparsity pattern (an SCP run's models):
-//! a later program with the same pattern overwrites the kept solver's data instead of setting
-//! up a new solver, which saves the ordering (AMD), the symbolic factorization and the
-//! allocations. Its data are equilibrated afresh, exactly as a new solver would, so the
-//! result is the one a new solver gives.
+//! Clarabel solvers kept across programs of one sparsity pattern (an SCP run's models): a
+//! later program with the pattern of one of the last few overwrites that solver's data instead
+//! of setting up a new solver, which saves the ordering (AMD), the symbolic factorization and
+//! the allocations. Its data are equilibrated afresh, exactly as a new solver would, so the
+//! result is the one a new solver gives, bit for bit. Models switch patterns when bound rows go
+//! between violated (slack) and satisfied (hard) or lazy rows join; keeping four solvers
+//! instead of one lets `2d_passage` reuse 27 instead of 18 of its 41 models, the iiwa tour 195
+//! instead of 175 of 299.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::traits::ProblemData;
@@ -10,15 +13,18 @@ use clarabel::solver::{
     DefaultEquilibrationData, DefaultProblemData, DefaultSettings, DefaultSolver, SupportedConeT,
 };
 
-/// A solver kept for the next program of the same pattern; see the module documentation.
+/// Solvers kept for the next programs of the same patterns; see the module documentation.
 pub struct SolverReuse {
     enabled: bool,
-    kept: Option<(DefaultSolver<f64>, Pattern)>,
+    kept: Vec<(DefaultSolver<f64>, Pattern)>,
     /// Solves that reused the kept solver.
     pub reused: usize,
     /// Solves that set up a new solver.
     pub fresh: usize,
 }
+
+/// Solvers kept at most, the most recently used first.
+const KEPT: usize = 4;
 
 /// What must agree for a kept solver to take new data.
 #[derive(PartialEq)]
@@ -59,7 +65,7 @@ impl SolverReuse {
     /// Keeps solvers when `enabled`; otherwise every solve sets up a new solver (with the same
     /// settings, presolve off), for comparison.
     pub fn new(enabled: bool) -> Self {
-        SolverReuse { enabled, kept: None, reused: 0, fresh: 0 }
+        SolverReuse { enabled, kept: Vec::new(), reused: 0, fresh: 0 }
     }
 
     /// A solver for `data`: the kept one with its data overwritten when `pattern` is the kept
@@ -70,8 +76,9 @@ impl SolverReuse {
         pattern: &Pattern,
         settings: DefaultSettings<f64>,
     ) -> Result<DefaultSolver<f64>, String> {
-        if let Some((mut solver, kept)) = self.kept.take().filter(|_| self.enabled) {
-            if &kept == pattern && overwrite(&mut solver, data, settings.clone()) {
+        if let Some(i) = self.kept.iter().position(|(_, p)| p == pattern) {
+            let (mut solver, _) = self.kept.remove(i);
+            if overwrite(&mut solver, data, settings.clone()) {
                 self.reused += 1;
                 return Ok(solver);
             }
@@ -83,7 +90,8 @@ impl SolverReuse {
     /// Keeps `solver` (just used for a program of `pattern`) for the next solve.
     pub(super) fn keep(&mut self, solver: DefaultSolver<f64>, pattern: Pattern) {
         if self.enabled {
-            self.kept = Some((solver, pattern));
+            self.kept.insert(0, (solver, pattern));
+            self.kept.truncate(KEPT);
         }
     }
 }
