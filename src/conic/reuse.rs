@@ -68,8 +68,8 @@ impl SolverReuse {
         SolverReuse { enabled, kept: Vec::new(), reused: 0, fresh: 0 }
     }
 
-    /// A solver for `data`: the kept one with its data overwritten when `pattern` is the kept
-    /// one's and the settings may change as asked, else a new one.
+    /// A solver for `data`: a kept one of the same `pattern` with its data overwritten (when
+    /// Clarabel accepts the settings as an update), else a new one.
     pub(super) fn solver(
         &mut self,
         data: &Data,

@@ -233,10 +233,11 @@ impl ConicProgram {
         self.solve_with(settings, None)
     }
 
-    /// Like [`solve`](Self::solve), with the solver kept in `reuse` when the previous program
-    /// solved there had this one's sparsity pattern (see [`SolverReuse`]); the solver is kept
-    /// there afterwards. Clarabel's presolve is off for these solves (it would change the
-    /// pattern).
+    /// Like [`solve`](Self::solve), with a solver kept in `reuse` when one of the last programs
+    /// solved there had this one's sparsity pattern (see [`SolverReuse`]); the solver used is
+    /// kept there afterwards. Clarabel's presolve is off for these solves (it could change the
+    /// pattern); it only drops rows with constants beyond 1e20, which the crate's programs do
+    /// not have (infinite bounds are never added).
     pub fn solve_reusing(&self, settings: &ConicSettings, reuse: &mut SolverReuse) -> ConicSolution {
         self.solve_with(settings, Some(reuse))
     }

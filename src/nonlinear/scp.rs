@@ -157,9 +157,10 @@ pub struct ScpSettings {
     /// Loosest tolerance of an inexact model (default 1e-4; 1e-3 doubled the iiwa tour's
     /// convex solves).
     pub subproblem_tol_max: f64,
-    /// Keep one Clarabel solver across the run's models while their sparsity pattern stays the
-    /// same (default true; see [`SolverReuse`]): the results are bit for bit those of a new
-    /// solver per model, without its ordering and symbolic factorization (`2d_ngcs` −5 % CPU).
+    /// Keep the Clarabel solvers of the run's last four model sparsity patterns for later models
+    /// of the same pattern (default true; see [`SolverReuse`]): the results are bit for bit
+    /// those of a new solver per model, without its ordering and symbolic factorization
+    /// (`2d_ngcs` −3.9 % instructions, the iiwa tour −8 % CPU).
     pub reuse_solvers: bool,
     /// Settings of every convex subproblem (default tolerances 1e-9, no iterative refinement
     /// until a subproblem is troubled — reduced accuracy or solved only on the repeat with
@@ -460,7 +461,7 @@ pub fn solve_scp_with(
     let mut tail = false;
     // Convex models in a row that could not be solved.
     let mut failures = 0;
-    // One solver for the run's models while their sparsity pattern stays the same.
+    // The Clarabel solvers of the run's recent model patterns.
     let mut reuse = SolverReuse::new(s.reuse_solvers);
     let note_feasible = |x: &[f64], ev: &Eval, best: &mut Option<(Vec<f64>, f64, f64)>| {
         if ev.max_violation <= s.violation_tol && best.as_ref().is_none_or(|b| ev.objective < b.1) {
