@@ -2,7 +2,7 @@
 """Compare gcs-planner with Drake's GcsTrajectoryOptimization on format-1 problem files.
 
 Usage:
-  python3 benches/compare_drake.py [FILE.json ...] [--only NAME ...] [--reps 3] [--all]
+  python3 benches/compare_drake.py [FILE.json ...] [--only NAME ...] [--reps 3] [--rounds 1] [--all]
                                    [--drake-only | --ours-only] [--ours PATH] [--json OUT.json]
 
 With no FILE it runs every *.json in ../shared/benchmarks (relative to the repository) plus the grids
@@ -21,6 +21,10 @@ median of --reps, each rep a new process ("ours total s": cold caches, thread po
 timed call). Drake is timed warm, in one process; so ours is also timed warm: `gcs-planner bench
 --reps N+1` in one process, the first rep left out, median ("ours warm total s", "speed ratio warm"). Our route ("path") is then re-solved with Drake's SolveConvexRestriction
 (--no-cross-check turns that off), so that a cost gap can be put down to the route or to the model.
+
+With --rounds K > 1 each problem is measured in K alternating rounds (Drake's reps, then our cold
+and warm reps, K times) and every median is taken over the pooled samples: this machine's speed
+drifts by tens of percent within minutes, and alternating puts both sides through the same drift.
 
 Prints a markdown table on stdout (progress on stderr); --json dumps the raw numbers.
 """
@@ -475,6 +479,32 @@ def run_ours_warm(binary, path, reps, timeout, workdir):
     return (statistics.median(totals[1:]) if len(totals) > 1 else None), totals
 
 
+def pool_drake(before, now):
+    """Drake's result of this round, with its SolvePath and build times pooled with `before`'s (a
+    round that did not solve is reported as it is)."""
+    if not before or now.get("status") != "solved":
+        return now
+    now["solvepath_s_all"] = before["solvepath_s_all"] + now["solvepath_s_all"]
+    now["solvepath_s"] = statistics.median(now["solvepath_s_all"])
+    now["build_s"] = statistics.median([before["build_s"], now["build_s"]])
+    return now
+
+
+def pool_ours(before, now):
+    """Our result of this round, with its cold, wall and warm samples pooled with `before`'s (the
+    warm samples without each process's first repetition; a round that did not solve is reported
+    as it is)."""
+    if not before or now.get("status") != "solved":
+        return now
+    for key in ("total_s", "wall_s"):
+        now[key + "_all"] = before[key + "_all"] + now[key + "_all"]
+        now[key] = statistics.median(now[key + "_all"]) if now[key + "_all"] else None
+    warm = before.get("warm_pooled_s", before.get("warm_totals_s", [])[1:]) + now.get("warm_totals_s", [])[1:]
+    now["warm_pooled_s"] = warm
+    now["warm_total_s"] = statistics.median(warm) if warm else None
+    return now
+
+
 def verdict(check):
     if check is None:
         return "-"
@@ -574,6 +604,8 @@ def main(argv):
     ap.add_argument("files", nargs="*", help="problem files (default: ../shared/benchmarks/*.json + grids)")
     ap.add_argument("--only", nargs="+", metavar="NAME", help="run only these problems (file stems)")
     ap.add_argument("--reps", type=int, default=3, help="repetitions, median reported (default 3)")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="alternate Drake's and our reps in this many rounds, pooling the samples (default 1)")
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--skip-nonlinear", dest="all", action="store_false", default=False,
                    help="skip problems with solver.nonlinear true (default)")
@@ -637,16 +669,20 @@ def main(argv):
             skipped.append(name)
             continue
         row = {"name": name, "file": path, "regions": info["regions"], "nonlinear": info["nonlinear"]}
-        if not args.ours_only:
-            log(f"[drake] {name} ...")
-            row["drake"] = run_drake(problem, args.reps)
-            d = row["drake"]
-            log(f"[drake] {name}: {d.get('status')} cost={d.get('cost')} SolvePath={d.get('solvepath_s')} "
-                f"edges={d.get('edges')} {d.get('error', '')}")
+        for k in range(max(1, args.rounds)):
+            # Later rounds only for a side whose earlier rounds solved.
+            again = lambda side: k == 0 or (row.get(side) or {}).get("status") == "solved"  # noqa: E731
+            if not args.ours_only and again("drake"):
+                log(f"[drake] {name} (round {k + 1}) ...")
+                row["drake"] = pool_drake(row.get("drake"), run_drake(problem, args.reps))
+                d = row["drake"]
+                log(f"[drake] {name}: {d.get('status')} cost={d.get('cost')} "
+                    f"SolvePath={d.get('solvepath_s')} edges={d.get('edges')} {d.get('error', '')}")
+            if not args.drake_only and ours_bin and again("ours"):
+                log(f"[ours] {name} (round {k + 1}) ...")
+                row["ours"] = pool_ours(row.get("ours"), run_ours(ours_bin, path, args.reps, args.timeout, workdir))
         if not args.drake_only:
             if ours_bin:
-                log(f"[ours] {name} ...")
-                row["ours"] = run_ours(ours_bin, path, args.reps, args.timeout, workdir)
                 o = row["ours"]
                 log(f"[ours] {name}: {o.get('status')} cost={o.get('cost')} total={o.get('total_s')} "
                     f"{o.get('error', '')}")
@@ -660,7 +696,8 @@ def main(argv):
 
     env["loadavg_end"] = os.getloadavg()[0]
     print(f"Drake {env.get('drake', '-')} (Clarabel relaxation; restriction Clarabel, SNOPT if nonlinear), "
-          f"median of {args.reps}; ours: {ours_bin or '-'}; 1-min load average "
+          f"median of {args.reps}{f' × {args.rounds} alternating rounds' if args.rounds > 1 else ''}; "
+          f"ours: {ours_bin or '-'}; 1-min load average "
           f"{env['loadavg_start']:.1f} -> {env['loadavg_end']:.1f} on {env['cpus']} CPUs\n")
     if max(env["loadavg_start"], env["loadavg_end"]) > 0.5 * (env["cpus"] or 1):
         print("**Warning: the machine was busy during the run (load average above half the CPUs); "
