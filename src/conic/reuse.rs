@@ -16,34 +16,25 @@ use clarabel::solver::{
 /// Solvers kept for the next programs of the same patterns; see the module documentation.
 pub struct SolverReuse {
     enabled: bool,
-    kept: Vec<(DefaultSolver<f64>, Pattern)>,
+    /// Kept solvers with the cones they were set up for, the most recently used first.
+    kept: Vec<(DefaultSolver<f64>, Vec<SupportedConeT<f64>>)>,
     /// Solves that reused the kept solver.
     pub reused: usize,
     /// Solves that set up a new solver.
     pub fresh: usize,
 }
 
-/// Solvers kept at most, the most recently used first.
+/// Solvers kept at most.
 const KEPT: usize = 4;
 
-/// What must agree for a kept solver to take new data.
-#[derive(PartialEq)]
-pub(super) struct Pattern {
-    p: (Vec<usize>, Vec<usize>),
-    a: (Vec<usize>, Vec<usize>),
-    m: usize,
-    cones: Vec<SupportedConeT<f64>>,
-}
-
-impl Pattern {
-    pub(super) fn of(p: &CscMatrix<f64>, a: &CscMatrix<f64>, cones: &[SupportedConeT<f64>]) -> Self {
-        Pattern {
-            p: (p.colptr.clone(), p.rowval.clone()),
-            a: (a.colptr.clone(), a.rowval.clone()),
-            m: a.m,
-            cones: cones.to_vec(),
-        }
-    }
+/// Whether `solver`, set up for `cones`, can take `data`: the same cones and the same sparsity
+/// of P and A. Its internal copies of P and A keep the input's pattern (presolve is off, zeros
+/// are not dropped, the input P is upper triangular), so they are compared directly.
+fn fits(solver: &DefaultSolver<f64>, cones: &[SupportedConeT<f64>], data: &Data) -> bool {
+    let same = |kept: &CscMatrix<f64>, new: &CscMatrix<f64>| {
+        kept.m == new.m && kept.colptr == new.colptr && kept.rowval == new.rowval
+    };
+    cones == data.cones && same(&solver.data.P, data.p) && same(&solver.data.A, data.a)
 }
 
 /// The problem data of one solve, as Clarabel takes them.
@@ -68,15 +59,14 @@ impl SolverReuse {
         SolverReuse { enabled, kept: Vec::new(), reused: 0, fresh: 0 }
     }
 
-    /// A solver for `data`: a kept one of the same `pattern` with its data overwritten (when
-    /// Clarabel accepts the settings as an update), else a new one.
+    /// A solver for `data`: a kept one of the same sparsity pattern with its data overwritten
+    /// (when Clarabel accepts the settings as an update), else a new one.
     pub(super) fn solver(
         &mut self,
         data: &Data,
-        pattern: &Pattern,
         settings: DefaultSettings<f64>,
     ) -> Result<DefaultSolver<f64>, String> {
-        if let Some(i) = self.kept.iter().position(|(_, p)| p == pattern) {
+        if let Some(i) = self.kept.iter().position(|(s, cones)| fits(s, cones, data)) {
             let (mut solver, _) = self.kept.remove(i);
             if overwrite(&mut solver, data, settings.clone()) {
                 self.reused += 1;
@@ -87,10 +77,10 @@ impl SolverReuse {
         DefaultSolver::new(data.p, data.q, data.a, data.b, data.cones, settings).map_err(|e| e.to_string())
     }
 
-    /// Keeps `solver` (just used for a program of `pattern`) for the next solve.
-    pub(super) fn keep(&mut self, solver: DefaultSolver<f64>, pattern: Pattern) {
+    /// Keeps `solver` (just used for a program with `cones`) for the next solves.
+    pub(super) fn keep(&mut self, solver: DefaultSolver<f64>, cones: &[SupportedConeT<f64>]) {
         if self.enabled {
-            self.kept.insert(0, (solver, pattern));
+            self.kept.insert(0, (solver, cones.to_vec()));
             self.kept.truncate(KEPT);
         }
     }

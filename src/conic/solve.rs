@@ -1,7 +1,7 @@
 //! Assembly into CSC and the Clarabel call.
 
 use super::program::{ConeKind, ConicProgram};
-use super::reuse::{Data, Pattern, SolverReuse};
+use super::reuse::{Data, SolverReuse};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -316,10 +316,9 @@ impl ConicProgram {
             Err(e) => return fail(format!("bad solver settings: {e}"), assembly),
         };
         let data = Data { p: &p, q: &self.q, a: &a, b: &b, cones: &cones };
-        let pattern = reuse.as_ref().map(|_| Pattern::of(&p, &a, &cones));
-        let solver = match (reuse.as_deref_mut(), &pattern) {
-            (Some(r), Some(pattern)) => r.solver(&data, pattern, cl_settings),
-            _ => DefaultSolver::new(&p, &self.q, &a, &b, &cones, cl_settings).map_err(|e| e.to_string()),
+        let solver = match reuse.as_deref_mut() {
+            Some(r) => r.solver(&data, cl_settings),
+            None => DefaultSolver::new(&p, &self.q, &a, &b, &cones, cl_settings).map_err(|e| e.to_string()),
         };
         let mut solver = match solver {
             Ok(s) => s,
@@ -360,8 +359,8 @@ impl ConicProgram {
             assembly_time_s: assembly,
             troubled: sol.status != SolverStatus::Solved,
         };
-        if let (Some(r), Some(pattern)) = (reuse, pattern) {
-            r.keep(solver, pattern);
+        if let Some(r) = reuse {
+            r.keep(solver, &cones);
         }
         out
     }
