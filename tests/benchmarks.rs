@@ -4,7 +4,7 @@
 
 use gcs_planner::io::read_problem_file;
 use gcs_planner::trajopt::check::check_trajectory;
-use gcs_planner::trajopt::{plan, PlanStatus, PlannerSettings};
+use gcs_planner::trajopt::{plan, Candidate, CandidateStatus, PathSource, PlanStatus, PlannerSettings};
 use std::path::PathBuf;
 
 fn shared(name: &str) -> Option<PathBuf> {
@@ -106,15 +106,17 @@ fn local_search_improves_the_rounded_path_on_7d_boxes() {
     assert!(cost <= 7.139 + 1e-3, "cost {cost}");
     assert!(cost >= r.relaxation_cost.expect("bound") - 1e-5);
     assert!(r.check.as_ref().expect("check").passed);
-    let found = r.candidates.iter().find(|c| c.status.contains("local search")).expect("local search");
+    let local_search = |c: &Candidate| match c.status {
+        CandidateStatus::Solved(PathSource::LocalSearch { skipped, .. }) => Some(skipped),
+        _ => None,
+    };
+    let skipped = r.candidates.iter().find_map(local_search).expect("a local search candidate");
     // Neighbours whose chord bound is above the best cost are skipped: the same result as
     // solving them all, with fewer solves.
     let all = plan(&problem, &PlannerSettings { prune: false, ..PlannerSettings::default() });
     assert_eq!((&r.path, r.cost), (&all.path, all.cost));
-    let skipped: usize =
-        found.status.split(", ").nth(2).and_then(|t| t.split(' ').next()?.parse().ok()).expect("count");
-    assert!(skipped > 0, "{}", found.status);
-    assert!(all.candidates.iter().any(|c| c.status.contains("0 of them skipped")));
+    assert!(skipped > 0, "no neighbour skipped by its chord bound");
+    assert_eq!(all.candidates.iter().find_map(local_search), Some(0), "without pruning none is skipped");
 }
 
 #[test]
@@ -170,14 +172,14 @@ fn pruning_by_chord_bounds_changes_nothing_but_the_work() {
         assert_eq!(off.stats.paths_pruned, 0);
         assert!(on.stats.paths_pruned >= 1, "{name}: nothing pruned");
         let winner = on.cost.expect("cost");
-        let pruned: Vec<_> = on.candidates.iter().filter(|c| c.status.starts_with("pruned")).collect();
+        let pruned: Vec<(&Candidate, f64)> = (on.candidates.iter())
+            .filter_map(|c| match c.status {
+                CandidateStatus::Pruned { chord_bound, .. } => Some((c, chord_bound)),
+                _ => None,
+            })
+            .collect();
         assert_eq!(pruned.len(), on.stats.paths_pruned, "{name}");
-        for c in pruned {
-            let bound: f64 = c.status["pruned (chord bound ".len()..]
-                .split_whitespace()
-                .next()
-                .and_then(|b| b.parse().ok())
-                .expect("the bound in the status");
+        for (c, bound) in pruned {
             let solved = off.candidates.iter().find(|d| d.path == c.path).expect("drawn without pruning too");
             let cost = solved.cost.expect("solved without pruning");
             assert!(cost > winner, "{name}: pruned path of cost {cost} vs winner {winner}");

@@ -2,6 +2,7 @@
 
 use gcs_planner::geometry::{AxisBox, ConvexSet};
 use gcs_planner::trajopt::check::check_trajectory;
+use gcs_planner::trajopt::ViolationKind;
 use gcs_planner::trajopt::{
     plan, Bounds, Connection, CostWeights, EdgeRule, PlanStatus, PlannerSettings, Problem, SolverOptions,
     Subgraph,
@@ -170,7 +171,7 @@ fn checker_rejects_corrupted_trajectories() {
     outside.segments[0].curve.control_points[(1, 1)] = 2.0; // y = 2 is outside box 0
     let rep = check_trajectory(&p, &outside);
     assert!(
-        !rep.passed && rep.violations.iter().any(|v| v.contains("outside region")),
+        !rep.passed && rep.violations.iter().any(|v| v.kind == ViolationKind::Region),
         "{:?}",
         rep.violations
     );
@@ -185,12 +186,20 @@ fn checker_rejects_corrupted_trajectories() {
         t += s.duration;
     }
     let rep = check_trajectory(&p, &fast);
-    assert!(!rep.passed && rep.violations.iter().any(|v| v.contains("velocity")), "{:?}", rep.violations);
+    assert!(
+        !rep.passed && rep.violations.iter().any(|v| v.kind == ViolationKind::DerivativeBound { order: 1 }),
+        "{:?}",
+        rep.violations
+    );
 
     let mut torn = good.clone();
     let last = torn.segments[1].curve.order();
     torn.segments[1].curve.control_points[(0, 0)] += 0.01;
     let _ = last;
     let rep = check_trajectory(&p, &torn);
-    assert!(!rep.passed && rep.violations.iter().any(|v| v.contains("jumps")), "{:?}", rep.violations);
+    assert!(
+        !rep.passed && rep.violations.iter().any(|v| matches!(v.kind, ViolationKind::Continuity { .. })),
+        "{:?}",
+        rep.violations
+    );
 }

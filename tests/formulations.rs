@@ -21,7 +21,7 @@ fn edge_copies_bound_is_at_least_the_aggregate_bound_and_both_are_below_the_plan
     let bound = |f| {
         let s = RelaxationSettings { formulation: f, ..RelaxationSettings::default() };
         let r = solve_relaxation(&tr.graph, tr.source, tr.target, &active, &s);
-        assert!(r.solution.is_solved(), "{f:?}: {}", r.solution.raw_status);
+        assert!(r.solution.is_solved(), "{f:?}: {}", r.solution.detail);
         r.cost
     };
     let (copies, aggregate) = (bound(Formulation::EdgeCopies), bound(Formulation::VertexAggregate));

@@ -6,7 +6,7 @@
 
 use gcs_planner::geometry::ConvexSet;
 use gcs_planner::io::read_problem_file;
-use gcs_planner::trajopt::{plan, PlanStatus, PlannerSettings};
+use gcs_planner::trajopt::{plan, PlanStatus, PlannerSettings, Violation, ViolationKind};
 use std::path::PathBuf;
 
 fn shared(name: &str) -> Option<PathBuf> {
@@ -18,8 +18,8 @@ fn shared(name: &str) -> Option<PathBuf> {
 }
 
 /// Violations the convex pipeline may leave (exact derivative bounds, C^k of q(t) for k ≥ 1).
-fn is_nonlinear_violation(v: &str) -> bool {
-    v.contains("derivative2") || v.contains("derivative 1 jumps") || v.contains("derivative 2 jumps")
+fn is_nonlinear_violation(v: &Violation) -> bool {
+    matches!(v.kind, ViolationKind::DerivativeBound { order: 2 } | ViolationKind::Continuity { order: 1 | 2 })
 }
 
 #[test]

@@ -6,7 +6,8 @@
 use gcs_planner::io::{parse_problem_str, read_problem_file, FileFormat};
 use gcs_planner::trajopt::check::{check_trajectory, obstacle_distance_lower_bound};
 use gcs_planner::trajopt::{
-    plan, DerivativeSurrogate, PlanResult, PlanStatus, PlannerSettings, Problem, Trajectory,
+    plan, CandidateStatus, DerivativeSurrogate, Metric, PlanResult, PlanStatus, PlannerSettings, Problem,
+    RefineStatus, Trajectory,
 };
 use std::path::PathBuf;
 
@@ -70,7 +71,12 @@ fn uav_trajectories_keep_c4_continuity_with_short_segments() {
         let Some(problem) = shared(&format!("{name}.json")) else { continue };
         let (r, traj) = solved(&problem);
         let check = r.check.expect("check");
-        let gap = check.metrics.iter().filter(|m| m.0.starts_with('C')).map(|m| m.1).fold(0.0, f64::max);
+        let gap = check
+            .metrics
+            .iter()
+            .filter(|m| matches!(m.0, Metric::ContinuityGap { .. }))
+            .map(|m| m.1)
+            .fold(0.0, f64::max);
         assert!(gap <= 1e-4, "{name}: C^k gap {gap}");
         assert!(peak_derivative(&traj, 2) <= 10.0 * (1.0 + 1e-6), "{name}: acceleration above 10 m/s²");
         assert!(traj.segments.iter().all(|s| s.duration >= 1e-3 * (1.0 - 1e-9)));
@@ -201,7 +207,9 @@ fn refinement_results_do_not_depend_on_thread_timing() {
     let _ = busy.join();
     assert_eq!(a.cost, b.cost);
     assert_eq!(a.path, b.path);
-    let status = |r: &PlanResult| r.candidates.iter().map(|c| (c.cost, c.status.clone())).collect::<Vec<_>>();
+    let status = |r: &PlanResult| {
+        r.candidates.iter().map(|c| (c.cost, c.status, c.detail.clone())).collect::<Vec<_>>()
+    };
     assert_eq!(status(&a), status(&b));
 }
 
@@ -219,9 +227,16 @@ fn neither_speculation_nor_the_thread_count_changes_the_refinement() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
         let single = pool.install(|| plan(&problem, &PlannerSettings::default()));
         assert_eq!(on.status, PlanStatus::Solved, "{name}: {:?}", on.error);
-        let status =
-            |r: &PlanResult| r.candidates.iter().map(|c| (c.cost, c.status.clone())).collect::<Vec<_>>();
-        assert!(status(&on).iter().any(|c| c.1.starts_with("abandoned")), "{name}: {:?}", status(&on));
+        let status = |r: &PlanResult| {
+            r.candidates.iter().map(|c| (c.cost, c.status, c.detail.clone())).collect::<Vec<_>>()
+        };
+        assert!(
+            status(&on)
+                .iter()
+                .any(|c| matches!(c.1, CandidateStatus::Refined(RefineStatus::Abandoned { .. }))),
+            "{name}: {:?}",
+            status(&on)
+        );
         for other in [&off, &single] {
             assert_eq!(on.cost, other.cost, "{name}");
             assert_eq!(on.path, other.path, "{name}");

@@ -31,16 +31,11 @@ pub fn run(trajectory: &Path, problem: &Path) -> u8 {
         }
     };
     let report = check_trajectory(&p, &traj);
-    let metrics: serde_json::Map<String, serde_json::Value> =
-        report.metrics.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect();
-    println!(
-        "{}",
-        serde_json::json!({ "passed": report.passed, "violations": report.violations, "metrics": metrics })
-    );
+    println!("{}", gcs_planner::io::check_json(&report));
     if report.passed {
         0
     } else {
-        eprintln!("check failed: {}", report.violations.join("; "));
+        eprintln!("check failed: {}", report.summary());
         1
     }
 }

@@ -92,10 +92,7 @@ pub fn run(a: &PlanArgs) -> u8 {
     }
     if let Some(check) = &result.check {
         if !check.passed {
-            eprintln!(
-                "warning: the independent checker rejected the trajectory: {}",
-                check.violations.join("; ")
-            );
+            eprintln!("warning: the independent checker rejected the trajectory: {}", check.summary());
             if a.strict {
                 return EXIT_CHECK_FAILED;
             }

@@ -9,8 +9,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 /// A flag that stops a solve under way: once [`raise`](AbortFlag::raise)d, the solve ends at
-/// its next interior-point iteration with status [`ConicStatus::Limit`] (raw status
-/// `CallbackTerminated`). Clones share the flag.
+/// its next interior-point iteration with status [`ConicStatus::Aborted`]. Clones share the
+/// flag.
 #[derive(Debug, Clone, Default)]
 pub struct AbortFlag(Arc<AtomicBool>);
 
@@ -94,10 +94,36 @@ pub enum ConicStatus {
     Infeasible,
     /// Certified dual infeasible (the objective is unbounded below).
     Unbounded,
-    /// Iteration or time limit reached.
-    Limit,
+    /// The iteration limit was reached.
+    IterationLimit,
+    /// The wall-clock limit was reached.
+    TimeLimit,
+    /// Stopped by an [`AbortFlag`].
+    Aborted,
     /// Numerical trouble or bad data.
     Failed,
+}
+
+impl ConicStatus {
+    /// True when the solve was cut short from outside (time limit or abort) rather than by
+    /// the problem or the numerics.
+    pub fn is_interrupted(self) -> bool {
+        matches!(self, ConicStatus::TimeLimit | ConicStatus::Aborted)
+    }
+}
+
+impl std::fmt::Display for ConicStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ConicStatus::Solved => "solved",
+            ConicStatus::Infeasible => "infeasible",
+            ConicStatus::Unbounded => "unbounded",
+            ConicStatus::IterationLimit => "iteration limit",
+            ConicStatus::TimeLimit => "time limit",
+            ConicStatus::Aborted => "aborted",
+            ConicStatus::Failed => "failed",
+        })
+    }
 }
 
 /// Result of [`ConicProgram::solve`].
@@ -105,8 +131,8 @@ pub enum ConicStatus {
 pub struct ConicSolution {
     /// Solver verdict.
     pub status: ConicStatus,
-    /// Clarabel's own status, for diagnostics.
-    pub raw_status: String,
+    /// Clarabel's own status, or why the solve could not start, for people.
+    pub detail: String,
     /// Primal values, one per variable (meaningful only when solved).
     pub x: Vec<f64>,
     /// Dual values, one per row in the order rows were added (meaningful only when solved):
@@ -245,14 +271,13 @@ impl ConicProgram {
     fn solve_with(&self, settings: &ConicSettings, mut reuse: Option<&mut SolverReuse>) -> ConicSolution {
         let first = self.solve_once(settings, reuse.as_deref_mut());
         let retry = settings.refinement_max_iter == 0
-            && (first.status == ConicStatus::Failed
-                || (first.status == ConicStatus::Limit
-                    && !matches!(first.raw_status.as_str(), "MaxTime" | "CallbackTerminated")));
+            && matches!(first.status, ConicStatus::Failed | ConicStatus::IterationLimit);
         if !retry {
             return first;
         }
         tracing::debug!(
-            status = first.raw_status.as_str(),
+            status = %first.status,
+            detail = first.detail.as_str(),
             "conic solve without refinement failed; again with it"
         );
         let mut again =
@@ -270,7 +295,7 @@ impl ConicProgram {
         let m = self.k.len();
         let fail = |why: String, assembly: f64| ConicSolution {
             status: ConicStatus::Failed,
-            raw_status: why,
+            detail: why,
             x: vec![f64::NAN; n],
             z: vec![f64::NAN; m],
             objective: f64::NAN,
@@ -343,14 +368,14 @@ impl ConicProgram {
             SolverStatus::AlmostSolved if settings.accept_almost_solved => ConicStatus::Solved,
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => ConicStatus::Infeasible,
             SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => ConicStatus::Unbounded,
-            SolverStatus::MaxIterations | SolverStatus::MaxTime | SolverStatus::CallbackTerminated => {
-                ConicStatus::Limit
-            }
+            SolverStatus::MaxIterations => ConicStatus::IterationLimit,
+            SolverStatus::MaxTime => ConicStatus::TimeLimit,
+            SolverStatus::CallbackTerminated => ConicStatus::Aborted,
             _ => ConicStatus::Failed,
         };
         let out = ConicSolution {
             status,
-            raw_status: format!("{:?}", sol.status),
+            detail: format!("{:?}", sol.status),
             x: sol.x.clone(),
             z: perm.iter().map(|&r| sol.z[r]).collect(),
             objective: sol.obj_val + self.objective_offset,
@@ -380,7 +405,7 @@ impl ConicProgram {
         }
         ConicSolution {
             status: if ok { ConicStatus::Solved } else { ConicStatus::Infeasible },
-            raw_status: "empty".into(),
+            detail: "no variables".into(),
             x: Vec::new(),
             z: vec![0.0; self.k.len()],
             objective: self.objective_offset,
@@ -407,7 +432,7 @@ mod tests {
         p.add_linear_cost(x, -1.0);
         p.add_linear_cost(x + 1, -1.0);
         let s = p.solve(&ConicSettings::default());
-        assert!(s.is_solved(), "{}", s.raw_status);
+        assert!(s.is_solved(), "{}", s.detail);
         assert!((s.x[0] - 3.0).abs() < 1e-6 && (s.x[1] - 0.5).abs() < 1e-6);
         assert!((s.objective + 3.5).abs() < 1e-6);
     }
@@ -456,7 +481,7 @@ mod tests {
         let p = distance_to_half_plane();
         let on = p.solve(&ConicSettings::default());
         let off = p.solve(&ConicSettings { refinement_max_iter: 0, ..ConicSettings::default() });
-        assert!(on.is_solved() && off.is_solved(), "{} {}", on.raw_status, off.raw_status);
+        assert!(on.is_solved() && off.is_solved(), "{} {}", on.detail, off.detail);
         // Distance from (3, 4) to the half-plane x + y ≤ 1 is 6/√2.
         let exact = 6.0 / 2f64.sqrt();
         assert!((on.objective - exact).abs() < 1e-6 && (off.objective - exact).abs() < 1e-6);
@@ -471,8 +496,8 @@ mod tests {
         let limited = ConicSettings { max_iter: 2, ..ConicSettings::default() };
         let on = p.solve(&limited);
         let off = p.solve(&ConicSettings { refinement_max_iter: 0, ..limited });
-        assert_eq!(on.status, ConicStatus::Limit);
-        assert_eq!(off.status, ConicStatus::Limit);
+        assert_eq!(on.status, ConicStatus::IterationLimit);
+        assert_eq!(off.status, ConicStatus::IterationLimit);
         assert!(on.troubled && off.troubled);
         assert_eq!(on.iterations, 2, "with refinement: one solve");
         assert_eq!(off.iterations, 4, "without: the solve and its repeat");
@@ -492,8 +517,7 @@ mod tests {
             let settings =
                 ConicSettings { abort: Some(flag.clone()), refinement_max_iter, ..ConicSettings::default() };
             let stopped = p.solve(&settings);
-            assert_eq!(stopped.status, ConicStatus::Limit);
-            assert_eq!(stopped.raw_status, "CallbackTerminated");
+            assert_eq!(stopped.status, ConicStatus::Aborted);
             assert!(stopped.iterations <= 1, "{} iterations", stopped.iterations);
         }
     }

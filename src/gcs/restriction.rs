@@ -215,7 +215,7 @@ mod tests {
         let w = g.add_vertex(Vertex { dim: 0, ..Vertex::default() });
         let e = g.add_edge(v, w, Vec::new(), Vec::new());
         let r = solve_restriction(&g, &[e], &ConicSettings::default());
-        assert!(r.solution.is_solved(), "{}", r.solution.raw_status);
+        assert!(r.solution.is_solved(), "{}", r.solution.detail);
         assert!((r.values[0][0] - 3.0).abs() < 1e-6);
     }
 }

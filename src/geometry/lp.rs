@@ -58,7 +58,7 @@ pub(crate) fn failure(what: &'static str, s: &ConicSolution) -> GeometryError {
         ConicStatus::Unbounded => GeometryError::Unbounded { what: format!("(in the LP for {what})") },
         _ => GeometryError::Solver {
             what,
-            detail: format!("status {} after {} iterations", s.raw_status, s.iterations),
+            detail: format!("status {} after {} iterations", s.detail, s.iterations),
         },
     }
 }

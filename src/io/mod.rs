@@ -18,7 +18,7 @@ pub use error::{FileFormat, OutputError, ProblemError};
 pub use problem_file::PROBLEM_FORMAT;
 pub use samples::write_samples_csv;
 pub use trajectory_file::{
-    read_trajectory_file, read_trajectory_json, write_trajectory_file, write_trajectory_json,
+    check_json, read_trajectory_file, read_trajectory_json, write_trajectory_file, write_trajectory_json,
     TRAJECTORY_FORMAT,
 };
 

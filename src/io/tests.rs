@@ -2,7 +2,10 @@
 
 use super::*;
 use crate::bezier::BezierCurve;
-use crate::trajopt::{Candidate, CheckReport, PlanResult, PlanStatus, Segment, Timing, Trajectory};
+use crate::trajopt::{
+    Candidate, CandidateStatus, CheckReport, Metric, PathSource, PlanResult, PlanStatus, Segment, Timing,
+    Trajectory,
+};
 use nalgebra::DMatrix;
 use serde_json::json;
 
@@ -49,8 +52,22 @@ fn result() -> PlanResult {
         relaxation_cost: Some(3.0),
         path: vec![(1, 0), (1, 1)],
         candidates: vec![
-            Candidate { path: vec![(1, 0), (1, 1)], cost: Some(3.5), status: "solved".into(), time_s: 0.01 },
-            Candidate { path: vec![(1, 1)], cost: None, status: "infeasible".into(), time_s: 0.02 },
+            Candidate {
+                path: vec![(1, 0), (1, 1)],
+                cost: Some(3.5),
+                status: CandidateStatus::Solved(PathSource::Rounded),
+                detail: String::new(),
+                stage: None,
+                time_s: 0.01,
+            },
+            Candidate {
+                path: vec![(1, 1)],
+                cost: None,
+                status: CandidateStatus::Infeasible,
+                detail: String::new(),
+                stage: None,
+                time_s: 0.02,
+            },
         ],
         timing: Timing {
             total: 0.1,
@@ -61,7 +78,11 @@ fn result() -> PlanResult {
             check: 0.01,
         },
         stats: Default::default(),
-        check: Some(CheckReport { passed: true, violations: vec![], metrics: vec![("worst".into(), 0.5)] }),
+        check: Some(CheckReport {
+            passed: true,
+            violations: vec![],
+            metrics: vec![(Metric::RegionViolation, 0.5)],
+        }),
     }
 }
 

@@ -12,7 +12,9 @@ use super::error::{parse_error, ProblemError};
 use super::problem_file::Num;
 use super::FileFormat;
 use crate::bezier::BezierCurve;
-use crate::trajopt::{GraphStats, PlanResult, PlanStatus, Problem, RegionRef, Segment, Trajectory};
+use crate::trajopt::{
+    CheckReport, GraphStats, PlanResult, PlanStatus, Problem, RegionRef, Segment, Trajectory,
+};
 use nalgebra::DMatrix;
 use serde::de::IgnoredAny;
 use serde::Deserialize;
@@ -21,6 +23,14 @@ use std::path::Path;
 
 /// The only trajectory format string written and accepted.
 pub const TRAJECTORY_FORMAT: &str = "gcs-planner/trajectory@1";
+
+/// The checker's verdict as written in trajectory files: `passed`, `violations` (one line
+/// each), `metrics` (by name).
+pub fn check_json(c: &CheckReport) -> Value {
+    let metrics: Map<String, Value> = c.metrics.iter().map(|(k, v)| (k.name(), json!(v))).collect();
+    let violations: Vec<&str> = c.violations.iter().map(|v| v.message.as_str()).collect();
+    json!({ "passed": c.passed, "violations": violations, "metrics": metrics })
+}
 
 /// Name of subgraph `i` (a placeholder if the index is out of range).
 fn subgraph_name(problem: &Problem, i: usize) -> String {
@@ -79,7 +89,7 @@ pub fn write_trajectory_json(result: &PlanResult, problem: &Problem) -> Value {
     let candidates: Vec<Value> = result
         .candidates
         .iter()
-        .map(|c| json!({ "path": path_json(&c.path, problem), "cost": c.cost, "status": c.status, "time_s": c.time_s }))
+        .map(|c| json!({ "path": path_json(&c.path, problem), "cost": c.cost, "status": c.describe(), "time_s": c.time_s }))
         .collect();
     let t = &result.timing;
     let mut out = Map::new();
@@ -100,11 +110,7 @@ pub fn write_trajectory_json(result: &PlanResult, problem: &Problem) -> Value {
         let why = result.error.clone().unwrap_or_else(|| result.status.as_str().to_string());
         out.insert("error".into(), json!(why));
     }
-    let check = result.check.as_ref().map(|c| {
-        let metrics: Map<String, Value> = c.metrics.iter().map(|(k, v)| (k.clone(), json!(v))).collect();
-        json!({ "passed": c.passed, "violations": c.violations, "metrics": metrics })
-    });
-    out.insert("check".into(), json!(check));
+    out.insert("check".into(), json!(result.check.as_ref().map(check_json)));
     out.insert("stats".into(), stats_json(&result.stats));
     Value::Object(out)
 }

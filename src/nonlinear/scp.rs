@@ -342,7 +342,7 @@ fn solve_model(
         }
     }
     let mut sol = prog.solve_reusing(settings, reuse);
-    if matches!(sol.status, ConicStatus::Failed | ConicStatus::Limit) && sol.raw_status != "MaxTime" {
+    if matches!(sol.status, ConicStatus::Failed | ConicStatus::IterationLimit) {
         // Numerical trouble (short segments make rows of very different sizes): once more
         // with 100× looser tolerances before the trust region is shrunk.
         let loose = ConicSettings {
@@ -360,7 +360,7 @@ fn solve_model(
         iterations = sol.iterations,
         solve_s = sol.solve_time_s,
         assembly_s = sol.assembly_time_s,
-        status = sol.raw_status.as_str(),
+        status = %sol.status,
         "scp subproblem"
     );
     if !sol.is_solved() {

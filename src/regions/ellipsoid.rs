@@ -129,7 +129,7 @@ pub fn max_volume_inscribed(p: &HPolytope) -> Result<Ellipsoid, RegionError> {
     if !sol.is_solved() {
         return Err(RegionError::Solver {
             what: "inscribed ellipsoid",
-            detail: format!("status {} after {} iterations", sol.raw_status, sol.iterations),
+            detail: format!("status {} after {} iterations", sol.detail, sol.iterations),
         });
     }
     let mut l = DMatrix::zeros(n, n);

@@ -109,7 +109,11 @@ pub fn response_for_result(
         }
         (Some(_), PlanStatus::Solved) => {
             r.error_code = codes::INVALID_MOTION_PLAN;
-            let why = result.check.as_ref().and_then(|c| c.violations.first().cloned()).unwrap_or_default();
+            let why = result
+                .check
+                .as_ref()
+                .and_then(|c| c.violations.first().map(|v| v.message.clone()))
+                .unwrap_or_default();
             r.message = format!("the trajectory failed the checker: {why}");
         }
         (_, PlanStatus::TimeLimit) => {

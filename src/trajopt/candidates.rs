@@ -11,6 +11,7 @@
 
 use super::problem::Problem;
 use super::refine::{point_obstacles, refine_path, RefineContext, RefineSettings, Refined, NEARLY_FEASIBLE};
+use super::result::RefineStatus;
 use super::transcribe::Transcription;
 use crate::gcs::VertexId;
 use std::collections::BTreeSet;
@@ -112,10 +113,7 @@ pub fn refine_all(
         .enumerate()
         .map(|(i, r)| {
             r.unwrap_or_else(|| {
-                Refined::skipped(&format!(
-                    "not refined (convex cost {:.4} above {ratio:.2} × the best, {best_convex:.4})",
-                    costs[i]
-                ))
+                Refined::skipped(RefineStatus::Outranked { convex_cost: costs[i], ratio, best: best_convex })
             })
         })
         .collect();
@@ -227,7 +225,7 @@ struct OnUnwind<'a> {
 impl Drop for OnUnwind<'_> {
     fn drop(&mut self) {
         if std::thread::panicking() {
-            (self.store)(self.i, Refined::skipped("failed (the refinement panicked)"));
+            (self.store)(self.i, Refined::skipped(RefineStatus::Panicked));
             self.cores.release();
         }
     }
@@ -311,8 +309,8 @@ fn tighten_best(tighten: &TightenFn, mut early: Option<(usize, Refined)>, out: &
         let better = r.feasible && (!prev.feasible || r.objective <= prev.objective);
         if better || best.is_none() {
             let verb = if prev.feasible { "tightened" } else { "continued" };
-            let status = format!("{}; {verb}: {}", prev.status, r.status);
-            out[i] = Refined { status, solves: prev.solves + r.solves, time_s: prev.time_s + r.time_s, ..r };
+            let detail = format!("{} ({}); {verb}: {}", prev.status, prev.detail, r.detail);
+            out[i] = Refined { detail, solves: prev.solves + r.solves, time_s: prev.time_s + r.time_s, ..r };
         }
         if better {
             break;
@@ -365,7 +363,7 @@ mod tests {
             objective,
             violation: 0.0,
             values: vec![vec![objective]],
-            ..Refined::skipped("solved")
+            ..Refined::skipped(RefineStatus::Solved)
         }
     }
 

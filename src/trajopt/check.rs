@@ -23,10 +23,130 @@ pub const SAMPLES_PER_SEGMENT: usize = 64;
 pub struct CheckReport {
     /// True when every constraint holds within tolerance.
     pub passed: bool,
-    /// One line per violated constraint, naming segment, quantity and amount.
-    pub violations: Vec<String>,
-    /// Largest observed values: `(name, value)`, e.g. the worst bound ratio, the worst C^k gap.
-    pub metrics: Vec<(String, f64)>,
+    /// One per violated constraint.
+    pub violations: Vec<Violation>,
+    /// Worst observed values, e.g. the worst bound ratio, the worst C^k gap.
+    pub metrics: Vec<(Metric, f64)>,
+}
+
+impl CheckReport {
+    /// The worst value of `metric`, if it was measured.
+    pub fn metric(&self, metric: Metric) -> Option<f64> {
+        self.metrics.iter().find(|m| m.0 == metric).map(|m| m.1)
+    }
+
+    /// The violations' messages on one line, separated by `; `.
+    pub fn summary(&self) -> String {
+        self.violations.iter().map(|v| v.message.as_str()).collect::<Vec<_>>().join("; ")
+    }
+}
+
+/// Which constraint a [`Violation`] breaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ViolationKind {
+    /// The trajectory does not fit the problem: unknown subgraph or region, wrong order or
+    /// dimension, non-finite values, no segments.
+    Structure,
+    /// A segment's duration outside `[h_min, h_max]`.
+    Duration,
+    /// A control point outside its region.
+    Region,
+    /// A bound on the `order`-th derivative (1: velocity).
+    DerivativeBound {
+        /// Derivative order.
+        order: usize,
+    },
+    /// A jump of the `order`-th derivative at a joint (0: position).
+    Continuity {
+        /// Derivative order.
+        order: usize,
+    },
+    /// A derivative a connection asks to be zero is not.
+    ZeroDerivative {
+        /// Derivative order.
+        order: usize,
+    },
+    /// A connection's velocity bound at a joint.
+    JointVelocity,
+    /// A joint point outside its connection's subspace.
+    Subspace,
+    /// Segments that do not meet in time.
+    Timing,
+    /// Consecutive segments with no edge or connection between them.
+    Edge,
+    /// The trajectory does not start (end) in the source (target) subgraph.
+    Terminal,
+    /// Too close to an obstacle of a point-robot problem.
+    Obstacle,
+    /// The robot collides or comes closer than `min_distance` to the scene.
+    RobotClearance,
+    /// A task-space constraint.
+    TaskSpace,
+}
+
+/// One violated constraint: what it is, and a line for people naming segment, quantity and
+/// amount.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Violation {
+    /// The constraint.
+    pub kind: ViolationKind,
+    /// What happened, where and by how much.
+    pub message: String,
+}
+
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+/// A measured quantity of a [`CheckReport`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Metric {
+    /// Largest relative excess over the bound of the `order`-th derivative (1: velocity).
+    BoundExcess {
+        /// Derivative order.
+        order: usize,
+    },
+    /// Largest distance of a control point outside its region.
+    RegionViolation,
+    /// Largest jump of the `order`-th derivative at a joint: absolute for the position
+    /// (order 0), relative above.
+    ContinuityGap {
+        /// Derivative order.
+        order: usize,
+    },
+    /// Largest relative value of a derivative that a connection asks to be zero.
+    ZeroDerivative {
+        /// Derivative order.
+        order: usize,
+    },
+    /// Smallest distance to an obstacle (point robots).
+    MinObstacleDistance,
+    /// Smallest robot-scene signed distance every `check_dt` (m).
+    MinRobotDistance,
+    /// Smallest robot-scene signed distance at the distance samples (m).
+    MinRobotDistanceAtSamples,
+    /// Largest task-space row.
+    TaskSpaceViolation,
+}
+
+impl Metric {
+    /// The key in trajectory files.
+    pub fn name(&self) -> String {
+        match *self {
+            Metric::BoundExcess { order: 1 } => "velocity_bound_excess_rel".into(),
+            Metric::BoundExcess { order } => format!("derivative{order}_bound_excess_rel"),
+            Metric::RegionViolation => "region_violation".into(),
+            Metric::ContinuityGap { order: 0 } => "C0_gap".into(),
+            Metric::ContinuityGap { order } => format!("C{order}_gap_rel"),
+            Metric::ZeroDerivative { order } => format!("zero_derivative{order}_rel"),
+            Metric::MinObstacleDistance => "min_obstacle_distance".into(),
+            Metric::MinRobotDistance => "min_robot_distance_m".into(),
+            Metric::MinRobotDistanceAtSamples => "min_robot_distance_at_samples_m".into(),
+            Metric::TaskSpaceViolation => "task_space_violation".into(),
+        }
+    }
 }
 
 struct Checker<'a> {
@@ -59,14 +179,15 @@ fn bound_violation(b: &Bounds, x: &DVector<f64>) -> f64 {
 }
 
 impl Checker<'_> {
-    fn fail(&mut self, msg: String) {
-        self.report.violations.push(msg);
+    fn fail(&mut self, kind: ViolationKind, message: String) {
+        self.report.violations.push(Violation { kind, message });
     }
 
-    fn metric(&mut self, name: &str, v: f64) {
-        match self.report.metrics.iter_mut().find(|m| m.0 == name) {
+    /// Records `v` for `metric`, keeping the largest.
+    fn metric(&mut self, metric: Metric, v: f64) {
+        match self.report.metrics.iter_mut().find(|m| m.0 == metric) {
             Some(m) => m.1 = m.1.max(v),
-            None => self.report.metrics.push((name.to_string(), v)),
+            None => self.report.metrics.push((metric, v)),
         }
     }
 
@@ -83,50 +204,70 @@ impl Checker<'_> {
             let x = d.eval(s as f64 / SAMPLES_PER_SEGMENT as f64) / scale;
             worst_sample = worst_sample.max(bound_violation(b, &x));
         }
-        self.metric(&format!("{what}_bound_excess_rel"), worst_cp.max(worst_sample));
+        self.metric(Metric::BoundExcess { order: k }, worst_cp.max(worst_sample));
         if worst_sample > BOUND_TOL {
-            self.fail(format!(
-                "segment {i}: {what} exceeds its bound by {worst_sample:.3e} (relative) at a sample"
-            ));
+            self.fail(
+                ViolationKind::DerivativeBound { order: k },
+                format!("segment {i}: {what} exceeds its bound by {worst_sample:.3e} (relative) at a sample"),
+            );
         } else if worst_cp > BOUND_TOL {
-            self.fail(format!(
-                "segment {i}: {what} control points exceed the bound by {worst_cp:.3e} (relative)"
-            ));
+            self.fail(
+                ViolationKind::DerivativeBound { order: k },
+                format!("segment {i}: {what} control points exceed the bound by {worst_cp:.3e} (relative)"),
+            );
         }
     }
 
     fn segment(&mut self, i: usize, seg: &Segment) {
         let Some(g) = self.p.subgraphs.get(seg.subgraph) else {
-            return self.fail(format!("segment {i}: subgraph index {} does not exist", seg.subgraph));
+            return self.fail(
+                ViolationKind::Structure,
+                format!("segment {i}: subgraph index {} does not exist", seg.subgraph),
+            );
         };
         let Some(region) = g.regions.get(seg.region) else {
-            return self.fail(format!("segment {i}: region {} not in subgraph '{}'", seg.region, g.name));
+            return self.fail(
+                ViolationKind::Structure,
+                format!("segment {i}: region {} not in subgraph '{}'", seg.region, g.name),
+            );
         };
         if seg.curve.order() != g.order || seg.curve.dim() != self.p.dimension {
-            return self.fail(format!(
-                "segment {i}: curve of order {} in dimension {}, expected {} and {}",
-                seg.curve.order(),
-                seg.curve.dim(),
-                g.order,
-                self.p.dimension
-            ));
+            return self.fail(
+                ViolationKind::Structure,
+                format!(
+                    "segment {i}: curve of order {} in dimension {}, expected {} and {}",
+                    seg.curve.order(),
+                    seg.curve.dim(),
+                    g.order,
+                    self.p.dimension
+                ),
+            );
         }
         if !seg.curve.control_points.iter().all(|v| v.is_finite()) || !seg.duration.is_finite() {
-            return self.fail(format!("segment {i}: non-finite control points or duration"));
+            return self.fail(
+                ViolationKind::Structure,
+                format!("segment {i}: non-finite control points or duration"),
+            );
         }
         let h_tol = 1e-7 * g.h_max.max(1.0);
         if seg.duration < g.h_min - h_tol || seg.duration > g.h_max + h_tol || seg.duration <= 0.0 {
-            self.fail(format!("segment {i}: duration {} outside [{}, {}]", seg.duration, g.h_min, g.h_max));
+            self.fail(
+                ViolationKind::Duration,
+                format!("segment {i}: duration {} outside [{}, {}]", seg.duration, g.h_min, g.h_max),
+            );
         }
         let worst = (0..=g.order)
             .map(|c| set_violation(region, &seg.curve.control_points.column(c).clone_owned()))
             .fold(0.0, f64::max);
-        self.metric("region_violation", worst);
+        self.metric(Metric::RegionViolation, worst);
         if worst > SET_TOL {
-            self.fail(format!(
-                "segment {i}: a control point is {worst:.3e} outside region {} of '{}'",
-                seg.region, g.name
-            ));
+            self.fail(
+                ViolationKind::Region,
+                format!(
+                    "segment {i}: a control point is {worst:.3e} outside region {} of '{}'",
+                    seg.region, g.name
+                ),
+            );
         }
         if let Some(v) = &g.velocity_bounds {
             self.derivative_bounds(i, seg, 1, v, "velocity");
@@ -146,9 +287,12 @@ impl Checker<'_> {
     fn continuity(&mut self, i: usize, a: &Segment, b: &Segment, k: usize) {
         for order in 1..=k {
             let gap = Self::gap(a, b, order);
-            self.metric(&format!("C{order}_gap_rel"), gap);
+            self.metric(Metric::ContinuityGap { order }, gap);
             if gap > CONTINUITY_TOL {
-                self.fail(format!("joint {i}: derivative {order} jumps by {gap:.3e} (relative)"));
+                self.fail(
+                    ViolationKind::Continuity { order },
+                    format!("joint {i}: derivative {order} jumps by {gap:.3e} (relative)"),
+                );
             }
         }
     }
@@ -160,16 +304,22 @@ impl Checker<'_> {
             let d = seg.derivative_at(k, s);
             let scale = seg.curve.control_points.amax().max(1.0) / seg.duration.powi(k as i32);
             let rel = d.amax() / scale;
-            self.metric(&format!("zero_derivative{k}_rel"), rel);
+            self.metric(Metric::ZeroDerivative { order: k }, rel);
             if rel > BOUND_TOL {
-                self.fail(format!("{what}: derivative {k} is {:.3e}, not zero", d.amax()));
+                self.fail(
+                    ViolationKind::ZeroDerivative { order: k },
+                    format!("{what}: derivative {k} is {:.3e}, not zero", d.amax()),
+                );
             }
         }
         if let Some(b) = &c.velocity_bounds {
             let v = seg.derivative_at(1, s);
             let ex = bound_violation(b, &v);
             if ex > BOUND_TOL {
-                self.fail(format!("{what}: joint velocity exceeds the bound by {ex:.3e} (relative)"));
+                self.fail(
+                    ViolationKind::JointVelocity,
+                    format!("{what}: joint velocity exceeds the bound by {ex:.3e} (relative)"),
+                );
             }
         }
     }
@@ -178,7 +328,10 @@ impl Checker<'_> {
         if let Some(s) = &c.subspace {
             let v = set_violation(s, x);
             if v > SET_TOL {
-                self.fail(format!("{what}: joint point is {v:.3e} outside the connection's subspace"));
+                self.fail(
+                    ViolationKind::Subspace,
+                    format!("{what}: joint point is {v:.3e} outside the connection's subspace"),
+                );
             }
         }
     }
@@ -204,27 +357,30 @@ impl Checker<'_> {
     fn joint(&mut self, i: usize, a: &Segment, b: &Segment) {
         let what = format!("joint {i}");
         if (b.t_start - a.t_end()).abs() > 1e-9 * a.t_end().abs().max(1.0) {
-            self.fail(format!(
-                "{what}: segment {} starts at t={} but segment {i} ends at t={}",
-                i + 1,
-                b.t_start,
-                a.t_end()
-            ));
+            self.fail(
+                ViolationKind::Timing,
+                format!(
+                    "{what}: segment {} starts at t={} but segment {i} ends at t={}",
+                    i + 1,
+                    b.t_start,
+                    a.t_end()
+                ),
+            );
         }
         let (x, y) = (a.curve.eval(1.0), b.curve.eval(0.0));
         let c0 = (&x - &y).amax();
-        self.metric("C0_gap", c0);
+        self.metric(Metric::ContinuityGap { order: 0 }, c0);
         if c0 > SET_TOL {
-            self.fail(format!("{what}: position jumps by {c0:.3e}"));
+            self.fail(ViolationKind::Continuity { order: 0 }, format!("{what}: position jumps by {c0:.3e}"));
         }
         if a.subgraph == b.subgraph {
             let g = &self.p.subgraphs[a.subgraph];
             if let super::problem::EdgeRule::Explicit(pairs) = &g.edges {
                 if !pairs.contains(&(a.region, b.region)) {
-                    self.fail(format!(
-                        "{what}: no edge {} -> {} in subgraph '{}'",
-                        a.region, b.region, g.name
-                    ));
+                    self.fail(
+                        ViolationKind::Edge,
+                        format!("{what}: no edge {} -> {} in subgraph '{}'", a.region, b.region, g.name),
+                    );
                 }
             }
             self.continuity(i, a, b, g.continuity_order);
@@ -233,7 +389,7 @@ impl Checker<'_> {
         let p = self.p;
         let Some(route) = Self::route(p, a.subgraph, b.subgraph, &x) else {
             let (na, nb) = (&p.subgraphs[a.subgraph].name, &p.subgraphs[b.subgraph].name);
-            return self.fail(format!("{what}: no connection from '{na}' to '{nb}'"));
+            return self.fail(ViolationKind::Edge, format!("{what}: no connection from '{na}' to '{nb}'"));
         };
         let (first, last) = (route[0], route[route.len() - 1]);
         self.joint_end(&what, a, true, first);
@@ -266,10 +422,13 @@ impl Checker<'_> {
         let g = &p.subgraphs[gi];
         let inside = Self::point_violation(p, gi, &x);
         if g.order != 0 || inside > SET_TOL {
-            return self.fail(format!(
-                "{what}: trajectory {what} is not in the {what} subgraph '{}' (distance {inside:.3e})",
-                g.name
-            ));
+            return self.fail(
+                ViolationKind::Terminal,
+                format!(
+                    "{what}: trajectory {what} is not in the {what} subgraph '{}' (distance {inside:.3e})",
+                    g.name
+                ),
+            );
         }
         let conn = p.connections.iter().find(|c| {
             if is_start {
@@ -283,10 +442,10 @@ impl Checker<'_> {
                 self.joint_end(what, seg, !is_start, c);
                 self.in_subspace(what, c, &x);
             }
-            None => self.fail(format!(
-                "{what}: no connection between '{}' and the first/last segment's subgraph",
-                g.name
-            )),
+            None => self.fail(
+                ViolationKind::Terminal,
+                format!("{what}: no connection between '{}' and the first/last segment's subgraph", g.name),
+            ),
         }
     }
 
@@ -315,12 +474,15 @@ impl Checker<'_> {
                 }
             }
         }
-        self.metric("min_obstacle_distance", worst);
+        self.metric(Metric::MinObstacleDistance, worst);
         if worst < self.p.min_distance - SET_TOL {
-            self.fail(format!(
-                "obstacles: trajectory comes within {worst:.4} of an obstacle (minimum {})",
-                self.p.min_distance
-            ));
+            self.fail(
+                ViolationKind::Obstacle,
+                format!(
+                    "obstacles: trajectory comes within {worst:.4} of an obstacle (minimum {})",
+                    self.p.min_distance
+                ),
+            );
         }
     }
 }
@@ -350,7 +512,7 @@ pub fn check_trajectory(p: &Problem, traj: &Trajectory) -> CheckReport {
     let mut c = Checker { p, report: CheckReport::default() };
     let direct = p.connections.iter().any(|k| k.from == p.source && k.to == p.target);
     if traj.segments.is_empty() && !direct {
-        c.fail("trajectory has no segments".into());
+        c.fail(ViolationKind::Structure, "trajectory has no segments".into());
     }
     for (i, seg) in traj.segments.iter().enumerate() {
         c.segment(i, seg);

@@ -6,12 +6,15 @@ pub mod problem;
 pub mod result;
 pub mod trajectory;
 
-pub use check::CheckReport;
+pub use check::{CheckReport, Metric, Violation, ViolationKind};
 pub use problem::{
     Bounds, Connection, CostWeights, DerivativeBound, DerivativeSurrogate, EdgeRule, Obstacle, Problem,
     SolverOptions, Subgraph,
 };
-pub use result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
+pub use result::{
+    Candidate, CandidateStatus, GraphStats, PathSource, PlanResult, PlanStatus, RefineStatus, RegionRef,
+    Timing,
+};
 pub use trajectory::{Segment, Trajectory};
 pub mod candidates;
 mod chord;

@@ -10,6 +10,7 @@
 use super::constraints as cons;
 use super::costs::segment_costs;
 use super::problem::Problem;
+use super::result::RefineStatus;
 use super::transcribe::{Transcription, VertexKind};
 use crate::conic::{ConicProgram, ConicSettings, Var};
 use crate::gcs::restriction::LAZY_TOL;
@@ -456,8 +457,10 @@ pub struct Refined {
     pub values: Vec<Vec<f64>>,
     /// Convex solves made.
     pub solves: usize,
-    /// One line on what happened.
-    pub status: String,
+    /// What happened.
+    pub status: RefineStatus,
+    /// How the nonlinear solve went, for people.
+    pub detail: String,
     /// Wall time, seconds.
     pub time_s: f64,
     /// Distance samples added between the default ones (segment, s): a later run on the same
@@ -511,7 +514,7 @@ fn polish(
 
 impl Refined {
     /// A candidate that was not refined.
-    pub(crate) fn skipped(why: &str) -> Self {
+    pub(crate) fn skipped(status: RefineStatus) -> Self {
         Refined {
             feasible: false,
             finished: true,
@@ -519,7 +522,8 @@ impl Refined {
             violation: f64::INFINITY,
             values: Vec::new(),
             solves: 0,
-            status: why.to_string(),
+            status,
+            detail: String::new(),
             time_s: 0.0,
             dense: Vec::new(),
         }
@@ -599,7 +603,7 @@ pub fn refine_path(
         .is_finite()
         .then(|| start + std::time::Duration::from_secs_f64(settings.time_limit_s.max(0.0)));
     if deadline.is_some_and(|d| std::time::Instant::now() > d) {
-        let mut r = Refined::skipped("time_limit (not refined: solver.time_limit_s ran out first)");
+        let mut r = Refined::skipped(RefineStatus::OutOfTime);
         r.finished = false;
         return r;
     }
@@ -636,12 +640,11 @@ pub fn refine_path(
         r.iterations += done;
     }
     if r.status == crate::nonlinear::ScpStatus::Abandoned {
-        let mut out = Refined::skipped(&format!(
-            "abandoned (nonlinear: objective {:.4} after {} SCP iterations, more than {:.0} % above the best refined candidate)",
-            r.objective,
-            r.iterations,
-            100.0 * settings.abandon_margin
-        ));
+        let mut out = Refined::skipped(RefineStatus::Abandoned {
+            objective: r.objective,
+            iterations: r.iterations,
+            margin: settings.abandon_margin,
+        });
         out.solves = r.iterations;
         out.time_s = start.elapsed().as_secs_f64();
         return out;
@@ -667,13 +670,9 @@ pub fn refine_path(
         le <= settings.violation_tol && eq <= settings.continuity_tol && x.iter().all(|v| v.is_finite());
     let objective = prog.objective(&x);
     let status = match (feasible, finished) {
-        (true, true) => format!("solved (nonlinear: {what}, {solves} convex solves)"),
-        (true, false) => {
-            format!("time_limit (nonlinear: best feasible so far; {what}, {solves} convex solves)")
-        }
-        (false, _) => {
-            format!("infeasible (nonlinear: violation {violation:.2e}; {what}, {solves} convex solves)")
-        }
+        (true, true) => RefineStatus::Solved,
+        (true, false) => RefineStatus::BestSoFar,
+        (false, _) => RefineStatus::Infeasible { violation },
     };
     Refined {
         feasible,
@@ -683,6 +682,7 @@ pub fn refine_path(
         values: split(&x, &prog),
         solves,
         status,
+        detail: format!("{what}, {solves} convex solves"),
         time_s: start.elapsed().as_secs_f64(),
         dense: prog.dense_added.clone(),
     }

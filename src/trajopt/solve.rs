@@ -8,7 +8,9 @@ use super::prefetch::Prefetch;
 use super::problem::{Problem, RelaxationKind};
 use super::refine::RefineSettings;
 use super::restrictions::{rounded_restrictions, Drawn, Inputs};
-use super::result::{Candidate, GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
+use super::result::{
+    Candidate, CandidateStatus, GraphStats, PathSource, PlanResult, PlanStatus, RegionRef, Timing,
+};
 use super::speculate::{guess_path, Speculation};
 use super::trajectory::{Segment, Trajectory};
 use super::transcribe::{
@@ -184,7 +186,7 @@ fn combine(stages: &[Stage], results: Vec<PlanResult>) -> PlanResult {
         for c in &r.candidates {
             let mut c = c.clone();
             c.path = map(s, &c.path);
-            c.status = format!("{} (stage {} of {})", c.status, k + 1, stages.len());
+            c.stage = Some((k + 1, stages.len()));
             out.candidates.push(c);
         }
         if r.status != PlanStatus::Solved && out.status == PlanStatus::Solved {
@@ -391,7 +393,7 @@ fn plan_graph(
             let r = PlanResult::failure(PlanStatus::Infeasible, "infeasible: the convex relaxation has no solution (no trajectory satisfies the constraints on any path)");
             return finish(r, timing, stats);
         }
-        ConicStatus::Limit if relax.solution.raw_status == "MaxTime" => {
+        ConicStatus::TimeLimit => {
             let r = PlanResult::failure(
                 PlanStatus::TimeLimit,
                 format!(
@@ -404,7 +406,7 @@ fn plan_graph(
         s => {
             let r = PlanResult::failure(
                 PlanStatus::Error,
-                format!("relaxation failed: {s:?} ({})", relax.solution.raw_status),
+                format!("relaxation failed: {s} ({})", relax.solution.detail),
             );
             return finish(r, timing, stats);
         }
@@ -457,12 +459,14 @@ fn plan_graph(
             cost: r.solution.is_solved().then_some(r.cost),
             status: match r.status {
                 ConicStatus::Solved if added_guess.as_ref() == Some(&r.edges) => {
-                    "solved (the guessed path, not drawn)".into()
+                    CandidateStatus::Solved(PathSource::Guessed)
                 }
-                ConicStatus::Solved => "solved".into(),
-                ConicStatus::Infeasible => "infeasible".into(),
-                s => format!("failed: {s:?}"),
+                ConicStatus::Solved => CandidateStatus::Solved(PathSource::Rounded),
+                ConicStatus::Infeasible => CandidateStatus::Infeasible,
+                s => CandidateStatus::Failed(s),
             },
+            detail: String::new(),
+            stage: None,
             time_s: r.time_s,
         })
         .collect();
@@ -478,7 +482,9 @@ fn plan_graph(
         candidates.push(Candidate {
             path: region_path(tr, &path_vertices(g, p)),
             cost: None,
-            status: format!("pruned (chord bound {b:.4} above {upper:.4}, the guessed path's convex cost)"),
+            status: CandidateStatus::Pruned { chord_bound: *b, upper },
+            detail: String::new(),
+            stage: None,
             time_s: 0.0,
         });
     }
@@ -494,9 +500,9 @@ fn plan_graph(
             candidates.push(Candidate {
                 path: region_path(tr, &improved.vertices),
                 cost: Some(improved.cost),
-                status: format!(
-                    "solved (local search, {evaluated} paths tried, {skipped} of them skipped by their chord bounds)"
-                ),
+                status: CandidateStatus::Solved(PathSource::LocalSearch { evaluated, skipped }),
+                detail: String::new(),
+                stage: None,
                 time_s: t_ls.elapsed().as_secs_f64(),
             });
             restrictions[i] = improved;
@@ -505,7 +511,7 @@ fn plan_graph(
     }
     let mut result = PlanResult::failure(PlanStatus::Infeasible, "");
     result.relaxation_cost = Some(relax.cost);
-    let timed_out = restrictions.iter().any(|r| r.solution.raw_status == "MaxTime");
+    let timed_out = restrictions.iter().any(|r| r.solution.status == ConicStatus::TimeLimit);
     let mut best = best;
     let mut refined_ok = false;
     if problem.solver.nonlinear {
@@ -533,7 +539,8 @@ fn plan_graph(
         let mut best_cost = f64::INFINITY;
         for (&i, rf) in solved.iter().zip(&refined) {
             let c = &mut candidates[i];
-            c.status.clone_from(&rf.status);
+            c.status = CandidateStatus::Refined(rf.status);
+            c.detail.clone_from(&rf.detail);
             c.time_s += rf.time_s;
             c.cost = rf.feasible.then_some(rf.objective);
             if rf.feasible && rf.objective < best_cost {

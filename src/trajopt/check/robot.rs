@@ -2,7 +2,7 @@
 //! nonlinear rounding's own sample points against `min_distance`), task-space constraints at
 //! their curve parameters, task-space goals of released point subgraphs.
 
-use super::{Checker, SET_TOL};
+use super::{Checker, Metric, ViolationKind, SET_TOL};
 use crate::robot::RobotSetup;
 use crate::trajopt::trajectory::{Segment, Trajectory};
 use nalgebra::DVector;
@@ -11,10 +11,11 @@ use nalgebra::DVector;
 pub const TASK_TOL: f64 = 1e-6;
 
 impl Checker<'_> {
-    fn metric_min(&mut self, name: &str, v: f64) {
-        match self.report.metrics.iter_mut().find(|m| m.0 == name) {
+    /// Records `v` for `metric`, keeping the smallest.
+    fn metric_min(&mut self, metric: Metric, v: f64) {
+        match self.report.metrics.iter_mut().find(|m| m.0 == metric) {
             Some(m) => m.1 = m.1.min(v),
-            None => self.report.metrics.push((name.to_string(), v)),
+            None => self.report.metrics.push((metric, v)),
         }
     }
 
@@ -46,12 +47,12 @@ impl Checker<'_> {
             }
         }
         if worst.is_finite() {
-            self.metric_min("min_robot_distance_m", worst);
+            self.metric_min(Metric::MinRobotDistance, worst);
             let (t, a, b) = &worst_at;
             if worst < 0.0 {
                 let msg = format!("robot: {a} penetrates {b} by {:.4} m at t = {t:.3} s", -worst);
                 if robot.min_distance.is_some() {
-                    self.fail(msg);
+                    self.fail(ViolationKind::RobotClearance, msg);
                 } else {
                     tracing::warn!("{msg} (no robot.min_distance: the regions alone keep the robot clear)");
                 }
@@ -78,11 +79,12 @@ impl Checker<'_> {
                 }
             }
         }
-        self.metric_min("min_robot_distance_at_samples_m", worst);
+        self.metric_min(Metric::MinRobotDistanceAtSamples, worst);
         if worst < d_min - SET_TOL {
-            self.fail(format!(
-                "robot: clearance {worst:.5} m at a distance sample is below min_distance {d_min} m"
-            ));
+            self.fail(
+                ViolationKind::RobotClearance,
+                format!("robot: clearance {worst:.5} m at a distance sample is below min_distance {d_min} m"),
+            );
         }
     }
 
@@ -101,12 +103,15 @@ impl Checker<'_> {
                 };
                 t.rows(&robot.scene, q.as_slice(), Some(&qd), Some(&qdd), &mut rows);
                 let worst = rows.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                self.metric("task_space_violation", worst.max(0.0));
+                self.metric(Metric::TaskSpaceViolation, worst.max(0.0));
                 if worst > TASK_TOL {
-                    self.fail(format!(
-                        "robot.task_space[{ti}]: violated by {worst:.2e} at s = {s} of a segment in '{}'",
-                        self.p.subgraphs[seg.subgraph].name
-                    ));
+                    self.fail(
+                        ViolationKind::TaskSpace,
+                        format!(
+                            "robot.task_space[{ti}]: violated by {worst:.2e} at s = {s} of a segment in '{}'",
+                            self.p.subgraphs[seg.subgraph].name
+                        ),
+                    );
                 }
             }
         }
