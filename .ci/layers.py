@@ -9,6 +9,9 @@ first:` and the first empty doc line: one line per layer, `//! N. a, b: …`. A 
 from layers below its own and from itself, never from its own layer's other modules or above.
 An import is any `crate::m`, `super::…` reaching the crate root, or `gcs_planner::m` path in code
 (comments are ignored); `src/main.rs` and `src/cli/` belong to the module `cli`.
+
+One more rule: `trajopt` reaches the robot model only through its adapter module, so that the
+rest of `trajopt` sees a robot only through the `RobotBody` trait.
 """
 
 import argparse
@@ -16,6 +19,8 @@ import pathlib
 import re
 import sys
 
+# (module, imported module) -> the only file of `module` that may import it.
+ADAPTERS = {("trajopt", "robot"): "trajopt/robot_adapter.rs"}
 LAYER_LINE = re.compile(r"^//!\s*(\d+)\.\s*([a-z_, `\[\]]+?):")
 PATH = re.compile(r"\b(?:crate|gcs_planner)::(?:\{([^}]*)\}|([a-z_][a-z0-9_]*))", re.S)
 
@@ -112,6 +117,9 @@ def main() -> int:
                 bad.append(f"{module} -> {t}: '{t}' is not in lib.rs's layer list ({', '.join(sorted(files))})")
             elif layers[t] >= own:
                 bad.append(f"{module} (layer {own}) -> {t} (layer {layers[t]}): {', '.join(sorted(files))}")
+            elif (module, t) in ADAPTERS and files - {ADAPTERS[(module, t)]}:
+                others = ", ".join(sorted(files - {ADAPTERS[(module, t)]}))
+                bad.append(f"{module} -> {t} outside {ADAPTERS[(module, t)]}: {others}")
     for m in unknown:
         bad.append(f"module '{m}' is not in lib.rs's layer list")
     if bad:

@@ -3,9 +3,24 @@
 //! shelves, and bad `robot` sections.
 
 use gcs_planner::io::read_problem_file;
-use gcs_planner::robot::fk;
+use gcs_planner::robot::{fk, MeshResolver, RobotModel, RobotScene, SceneFile};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
+
+/// The robot of problem file `p`, read here from its URDF and scene (not through the planner).
+fn robot_of(p: &Path) -> RobotScene {
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+    let dir = p.parent().unwrap();
+    let urdf = dir.join(v["robot"]["urdf"].as_str().unwrap());
+    let model = RobotModel::from_urdf_file(&urdf).unwrap();
+    let scene = match v["robot"]["scene"].as_str() {
+        Some(s) => SceneFile::read(&dir.join(s)).unwrap(),
+        None => SceneFile::empty(),
+    };
+    let meshes =
+        MeshResolver { roots: vec![urdf.parent().unwrap().to_path_buf()], ..MeshResolver::default() };
+    RobotScene::new(model, &scene, &meshes).unwrap()
+}
 
 fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
@@ -90,11 +105,10 @@ fn minimum_distance_keeps_the_arm_off_an_obstacle_the_regions_do_not_know() {
     assert!(metric(&t, "min_robot_distance_at_samples_m") >= 0.03 - 1e-6);
     assert!(metric(&t, "min_robot_distance_m") > 0.0);
     // The task-space goal, independently: the tool ends within 1 mm of (0, 0.9, 0).
-    let problem = read_problem_file(&p).unwrap();
-    let robot = problem.robot.as_ref().unwrap();
+    let robot = robot_of(&p);
     let q = final_configuration(&t);
-    let tool = robot.scene.model.link("tool").unwrap();
-    let p_tool = fk(&robot.scene.model, &q).link_poses[tool].translation.vector;
+    let tool = robot.model.link("tool").unwrap();
+    let p_tool = fk(&robot.model, &q).link_poses[tool].translation.vector;
     assert!((p_tool - nalgebra::Vector3::new(0.0, 0.9, 0.0)).amax() <= 1e-3 + 1e-6, "tool at {p_tool}");
 }
 
@@ -194,11 +208,10 @@ fn iiwa_task_space_goal_jointly_or_through_ik() {
         assert_eq!(t["status"], "solved", "{name}: {}", t["error"]);
         assert_eq!(t["check"]["passed"], true, "{name}: {}", t["check"]);
         // Independently: the gripper frame ends within 5 mm of the target.
-        let problem = read_problem_file(&p).unwrap();
-        let robot = problem.robot.as_ref().unwrap();
+        let robot = robot_of(&p);
         let q = final_configuration(&t);
-        let (link, offset) = robot.scene.frames["gripper_body"];
-        let x = fk(&robot.scene.model, &q).link_poses[link] * offset;
+        let (link, offset) = robot.frames["gripper_body"];
+        let x = fk(&robot.model, &q).link_poses[link] * offset;
         assert!(
             (x.translation.vector - nalgebra::Vector3::new(0.75, 0.0, 0.9)).amax() <= 0.005 + 1e-6,
             "{name}: {}",
@@ -276,8 +289,7 @@ fn task_space_speed_and_acceleration_bounds_hold_where_asked() {
     // The tool's speed (m/s) and acceleration (m/s²) at the given s of every segment, computed
     // here from the trajectory with the model's Jacobian and J̇q̇.
     let tool_motion = |t: &Value, p: &Path| -> Vec<(f64, f64)> {
-        let problem = read_problem_file(p).unwrap();
-        let model = &problem.robot.as_ref().unwrap().scene.model;
+        let model = &robot_of(p).model;
         let tool = model.link("tool").unwrap();
         let mut out = Vec::new();
         for seg in t["segments"].as_array().unwrap() {

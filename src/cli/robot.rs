@@ -202,15 +202,11 @@ pub fn bench(args: &BenchArgs) -> u8 {
         eprintln!("robot bench: {e}");
         return 2;
     }
-    let setup = gcs_planner::robot::RobotSetup {
-        scene: std::sync::Arc::new(s.clone()),
+    let setup = gcs_planner::trajopt::RobotSetup {
         min_distance: Some(0.0),
         self_collision: true,
         influence_m: 0.1,
-        check_dt_s: 1e-3,
-        dense_fraction: gcs_planner::robot::setup::DEFAULT_DENSE_FRACTION,
-        tasks: Vec::new(),
-        released: Vec::new(),
+        ..gcs_planner::trajopt::RobotSetup::new(std::sync::Arc::new(s.clone()))
     };
     let reps = args.reps.max(1);
     let time = |f: &mut dyn FnMut()| {
@@ -237,7 +233,7 @@ pub fn bench(args: &BenchArgs) -> u8 {
         let mut buf = Vec::new();
         tg.push(time(&mut || {
             buf.clear();
-            gcs_planner::nonlinear::DistanceModel::distances(&setup, &qv, &mut buf);
+            gcs_planner::trajopt::rows::DistanceModel::distances(&setup, &qv, &mut buf);
         }));
         results.push(json!({"in_collision": flag, "min_distance_m": dist}));
     }

@@ -25,10 +25,11 @@
 
 use super::error::ProblemError;
 use super::problem_file::{nums, Num};
-use crate::geometry::ConvexSet;
-use crate::robot::{solve_ik, MeshResolver, RobotModel, RobotScene, RobotSetup, SceneFile, TaskConstraint};
-use crate::trajopt::{Connection, Subgraph};
-use nalgebra::{DVector, Isometry3, Matrix3, Rotation3, Vector3};
+use crate::robot::{MeshResolver, RobotModel, RobotScene, SceneFile};
+use crate::trajopt::goals::{prepare_robot, IkGoal, PrepareError};
+use crate::trajopt::robot_setup::{DEFAULT_CHECK_DT_S, DEFAULT_INFLUENCE_M};
+use crate::trajopt::{Connection, Frame, RobotSetup, Subgraph, TaskConstraint};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Vector3};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -168,39 +169,26 @@ pub(crate) fn robot_setup(
     let mut tasks = Vec::new();
     let mut ik_goals = Vec::new();
     for (i, t) in f.task_space.iter().enumerate() {
-        let path = format!("robot.task_space[{i}]");
-        let (task, goal) = task(&path, t, &scene, subgraphs)?;
+        let (task, release) = task(&format!("robot.task_space[{i}]"), t, &scene, subgraphs)?;
         if subgraphs[task.subgraph].order == 0 {
-            ik_goals.push((path, tasks.len(), goal));
+            ik_goals.push(IkGoal { task: tasks.len(), release });
         }
         tasks.push(task);
     }
     let mut setup = RobotSetup {
-        scene: Arc::new(scene),
         min_distance,
         self_collision: f.self_collision.unwrap_or(false),
-        influence_m: positive(
-            "robot.influence_distance",
-            f.influence_distance,
-            crate::robot::setup::DEFAULT_INFLUENCE_M,
-        )?,
-        check_dt_s: positive("robot.check_dt", f.check_dt, crate::robot::setup::DEFAULT_CHECK_DT_S)?,
-        dense_fraction: crate::robot::setup::DEFAULT_DENSE_FRACTION,
+        influence_m: positive("robot.influence_distance", f.influence_distance, DEFAULT_INFLUENCE_M)?,
+        check_dt_s: positive("robot.check_dt", f.check_dt, DEFAULT_CHECK_DT_S)?,
         tasks,
-        released: Vec::new(),
+        ..RobotSetup::new(Arc::new(scene))
     };
-    for (path, ti, goal) in ik_goals {
-        let gi = setup.tasks[ti].subgraph;
-        let points = ik_surrogate(&path, &setup, ti, subgraphs, connections)?;
-        subgraphs[gi].regions = points.into_iter().map(ConvexSet::Point).collect();
-        if goal && !setup.released.contains(&gi) {
-            setup.released.push(gi);
+    prepare_robot(&mut setup, &ik_goals, subgraphs, connections, target).map_err(|e| match e {
+        PrepareError::NoIkSolution { task, .. } => {
+            ProblemError::invalid(format!("robot.task_space[{task}]"), e.to_string())
         }
-    }
-    let m = &setup.scene.model;
-    let continuous: Vec<usize> = (0..m.dof()).filter(|&c| m.coordinates[c].continuous).collect();
-    crate::trajopt::wraparound::wrap_continuous(subgraphs, &continuous, &m.coordinate_names(), target)
-        .map_err(|e| ProblemError::invalid("robot", e))?;
+        PrepareError::Wraparound(why) => ProblemError::invalid("robot", why),
+    })?;
     Ok(Arc::new(setup))
 }
 
@@ -342,8 +330,7 @@ fn task(
     let c = TaskConstraint {
         subgraph,
         s,
-        link,
-        offset,
+        frame: Frame { link, offset },
         position,
         orientation,
         max_speed: bound("max_speed", t.max_speed)?,
@@ -362,65 +349,4 @@ fn task(
         ));
     }
     Ok((c, goal))
-}
-
-/// IK solutions for task `ti` (on a point subgraph) from the Chebyshev centres of the regions
-/// next to it and from its own points, kept when inside such a region.
-fn ik_surrogate(
-    path: &str,
-    setup: &RobotSetup,
-    ti: usize,
-    subgraphs: &[Subgraph],
-    connections: &[Connection],
-) -> Result<Vec<DVector<f64>>, ProblemError> {
-    let task = &setup.tasks[ti];
-    let gi = task.subgraph;
-    let m = &setup.scene.model;
-    let lower: Vec<f64> = m.coordinates.iter().map(|c| c.lower).collect();
-    let upper: Vec<f64> = m.coordinates.iter().map(|c| c.upper).collect();
-    let neighbours: Vec<usize> = connections
-        .iter()
-        .filter_map(|c| {
-            if c.to == gi {
-                Some(c.from)
-            } else if c.from == gi {
-                Some(c.to)
-            } else {
-                None
-            }
-        })
-        .collect();
-    let regions: Vec<&ConvexSet> = neighbours.iter().flat_map(|&n| subgraphs[n].regions.iter()).collect();
-    let mut seeds: Vec<DVector<f64>> = Vec::new();
-    for r in &regions {
-        if let Ok(Some((c, _))) = r.chebyshev_center() {
-            seeds.push(c);
-        }
-    }
-    for r in &subgraphs[gi].regions {
-        if let ConvexSet::Point(p) = r {
-            seeds.push(p.clone());
-        }
-    }
-    let mut out: Vec<DVector<f64>> = Vec::new();
-    for seed in &seeds {
-        let Some(q) = solve_ik(&setup.scene, task, seed.as_slice(), &lower, &upper) else { continue };
-        let q = DVector::from_vec(q);
-        let inside = regions.iter().any(|r| crate::trajopt::check::set_violation(r, &q) <= 1e-9);
-        if inside && !out.iter().any(|o| (o - &q).amax() < 1e-6) {
-            out.push(q);
-        }
-    }
-    if out.is_empty() {
-        return Err(ProblemError::invalid(
-            path,
-            format!(
-                "no IK solution of this task lies in a region next to subgraph '{}' ({} seeds tried: the Chebyshev centres of {} regions and the subgraph's own points)",
-                subgraphs[gi].name,
-                seeds.len(),
-                regions.len()
-            ),
-        ));
-    }
-    Ok(out)
 }

@@ -1,13 +1,10 @@
-//! The nonlinear half of NGCS: sequential convex programming ([`scp`]), the exact trajectory
-//! constraints it enforces ([`terms`]) and the distance interface of minimum-distance
-//! constraints ([`distance`]).
+//! Generic sequential convex programming over [`conic`](crate::conic) ([`scp`]): a nonlinear
+//! program states its convex part, its objective and its nonconvex rows linearized at a point;
+//! the method solves trust-region models with ℓ1-penalized slacks until the rows hold. It
+//! knows nothing of trajectories.
 
-pub mod distance;
 pub mod scp;
-pub mod terms;
 
-pub use distance::{DistanceModel, DistanceSample, PointObstacles};
 pub use scp::{
     solve_scp, solve_scp_with, LinearizedRow, NonlinearProgram, RowKind, ScpResult, ScpSettings, ScpStatus,
 };
-pub use terms::{ContinuityTerm, DerivativeBoundTerm, DistanceTerm};

@@ -4,7 +4,7 @@
 //! steps are accepted when the merit `f + μ·Σ viol` drops by a fair share of what the model
 //! predicted, and the penalty μ grows until the violation is within tolerance.
 
-use crate::conic::{ConicProgram, ConicSettings, ConicStatus, SolverReuse, Var};
+use crate::conic::{ConicProgram, ConicSettings, ConicSolution, ConicStatus, SolverReuse, Var};
 use std::time::Instant;
 
 /// Whether a linearized row is an equality `g = 0` or an inequality `g ≤ 0`.
@@ -303,13 +303,43 @@ fn solve_model(
     let mut prog = ConicProgram::new();
     let first = prog.add_vars(n);
     p.emit_convex(&mut prog, first);
+    add_penalized_rows(&mut prog, &ev.rows, x, first, mu);
+    for (j, r) in p.trust_radii(x) {
+        prog.add_bounds(first + j, x[j] - trust * r, x[j] + trust * r);
+    }
+    if prox > 0.0 {
+        // prox·((x − x̄)/scale)²: ½·P = prox/scale², q = −2·prox·x̄/scale².
+        for (j, sc) in p.proximal_scales(x) {
+            let w = prox / (sc * sc);
+            prog.add_quadratic_cost(first + j, first + j, 2.0 * w);
+            prog.add_linear_cost(first + j, -2.0 * w * x[j]);
+            prog.add_objective_offset(w * x[j] * x[j]);
+        }
+    }
+    let sol = solve_model_program(&prog, settings, reuse)?;
+    let xn = sol.x[first..first + n].to_vec();
+    let model_violation: f64 = ev
+        .rows
+        .iter()
+        .map(|r| {
+            let lin = r.value + r.grad.iter().map(|&(j, c)| c * (xn[j] - x[j])).sum::<f64>();
+            violation(r.kind, lin)
+        })
+        .sum();
+    let model = p.objective(&xn) + mu * model_violation;
+    Some(Step { x: xn, model, conic_iterations: sol.iterations, troubled: sol.troubled })
+}
+
+/// Adds the linearized `rows` at `x` (variables from `first`): conservative satisfied rows as
+/// hard rows, the others with a slack penalized by `mu`.
+fn add_penalized_rows(prog: &mut ConicProgram, rows: &[LinearizedRow], x: &[f64], first: Var, mu: f64) {
     let mut terms = Vec::new();
-    for r in &ev.rows {
+    for r in rows {
         if r.grad.is_empty() && r.violation() == 0.0 {
             continue; // constant and satisfied (e.g. a pair beyond the influence distance)
         }
         if r.conservative && r.kind == RowKind::Le && r.value <= 0.0 {
-            r.add_hard(&mut prog, x, first, &mut terms);
+            r.add_hard(prog, x, first, &mut terms);
             continue;
         }
         // lin(x) = g + ∇g·(x − x̄); rows t − lin ≥ 0 (and t + lin ≥ 0 for equalities).
@@ -329,18 +359,14 @@ fn solve_model(
         }
         prog.add_linear_cost(t, mu);
     }
-    for (j, r) in p.trust_radii(x) {
-        prog.add_bounds(first + j, x[j] - trust * r, x[j] + trust * r);
-    }
-    if prox > 0.0 {
-        // prox·((x − x̄)/scale)²: ½·P = prox/scale², q = −2·prox·x̄/scale².
-        for (j, sc) in p.proximal_scales(x) {
-            let w = prox / (sc * sc);
-            prog.add_quadratic_cost(first + j, first + j, 2.0 * w);
-            prog.add_linear_cost(first + j, -2.0 * w * x[j]);
-            prog.add_objective_offset(w * x[j] * x[j]);
-        }
-    }
+}
+
+/// Solves a model (once more with looser tolerances on numerical trouble); none unsolved.
+fn solve_model_program(
+    prog: &ConicProgram,
+    settings: &ConicSettings,
+    reuse: &mut SolverReuse,
+) -> Option<ConicSolution> {
     let mut sol = prog.solve_reusing(settings, reuse);
     if matches!(sol.status, ConicStatus::Failed | ConicStatus::IterationLimit) {
         // Numerical trouble (short segments make rows of very different sizes): once more
@@ -363,20 +389,7 @@ fn solve_model(
         status = %sol.status,
         "scp subproblem"
     );
-    if !sol.is_solved() {
-        return None;
-    }
-    let xn = sol.x[first..first + n].to_vec();
-    let model_violation: f64 = ev
-        .rows
-        .iter()
-        .map(|r| {
-            let lin = r.value + r.grad.iter().map(|&(j, c)| c * (xn[j] - x[j])).sum::<f64>();
-            violation(r.kind, lin)
-        })
-        .sum();
-    let model = p.objective(&xn) + mu * model_violation;
-    Some(Step { x: xn, model, conic_iterations: sol.iterations, troubled: sol.troubled })
+    sol.is_solved().then_some(sol)
 }
 
 /// A solved convex model: the new point, the model's merit there, the interior-point
@@ -445,159 +458,249 @@ pub fn solve_scp_with(
     s: &ScpSettings,
     abandon: &dyn Fn(f64, f64) -> bool,
 ) -> ScpResult {
-    let start = Instant::now();
-    let mut x = x0.to_vec();
-    p.rescale(&x);
-    let mut ev = evaluate(p, &x);
-    let scale = ev.objective.abs().max(1.0);
-    let mut mu = s.penalty_init * scale;
-    let mu_max = s.penalty_max * scale;
-    let mut trust = s.trust_init;
-    let mut best: Option<(Vec<f64>, f64, f64)> = None;
-    let mut conic_iterations = 0;
-    let mut iterations = 0;
-    // Once a subproblem without iterative refinement is troubled, the rest of the run refines.
-    let mut troubled = false;
-    let mut tail = false;
-    // Convex models in a row that could not be solved.
-    let mut failures = 0;
-    // The Clarabel solvers of the run's recent model patterns.
-    let mut reuse = SolverReuse::new(s.reuse_solvers);
-    let note_feasible = |x: &[f64], ev: &Eval, best: &mut Option<(Vec<f64>, f64, f64)>| {
-        if ev.max_violation <= s.violation_tol && best.as_ref().is_none_or(|b| ev.objective < b.1) {
-            *best = Some((x.to_vec(), ev.objective, ev.max_violation));
+    let mut run = Run::new(p, x0, s);
+    let status = loop {
+        if let Some(status) = run.iterate(abandon) {
+            break status;
         }
     };
-    note_feasible(&x, &ev, &mut best);
-    let status = loop {
-        if iterations >= s.max_iterations {
-            break ScpStatus::IterationLimit;
+    run.finish(status)
+}
+
+/// The state of one SCP run.
+struct Run<'a, P> {
+    p: &'a mut P,
+    s: &'a ScpSettings,
+    start: Instant,
+    /// The iterate and its evaluation.
+    x: Vec<f64>,
+    ev: Eval,
+    /// Objective magnitude at the start, which scales the penalties.
+    scale: f64,
+    mu: f64,
+    mu_max: f64,
+    trust: f64,
+    /// The best feasible point so far: (x, objective, violation).
+    best: Option<(Vec<f64>, f64, f64)>,
+    conic_iterations: u32,
+    iterations: usize,
+    /// Once a subproblem without iterative refinement is troubled, the rest of the run refines.
+    troubled: bool,
+    /// The objective has settled with little violation left: a proximal term steadies the end.
+    tail: bool,
+    /// Convex models in a row that could not be solved.
+    failures: usize,
+    /// The Clarabel solvers of the run's recent model patterns.
+    reuse: SolverReuse,
+}
+
+impl<'a, P: NonlinearProgram> Run<'a, P> {
+    fn new(p: &'a mut P, x0: &[f64], s: &'a ScpSettings) -> Self {
+        let x = x0.to_vec();
+        p.rescale(&x);
+        let ev = evaluate(p, &x);
+        let scale = ev.objective.abs().max(1.0);
+        let mut run = Run {
+            p,
+            s,
+            start: Instant::now(),
+            x,
+            ev,
+            scale,
+            mu: s.penalty_init * scale,
+            mu_max: s.penalty_max * scale,
+            trust: s.trust_init,
+            best: None,
+            conic_iterations: 0,
+            iterations: 0,
+            troubled: false,
+            tail: false,
+            failures: 0,
+            reuse: SolverReuse::new(s.reuse_solvers),
+        };
+        run.note_feasible();
+        run
+    }
+
+    /// Keeps the iterate as the best feasible point when it is one and is cheaper.
+    fn note_feasible(&mut self) {
+        let ev = &self.ev;
+        if ev.max_violation <= self.s.violation_tol && self.best.as_ref().is_none_or(|b| ev.objective < b.1) {
+            self.best = Some((self.x.clone(), ev.objective, ev.max_violation));
         }
-        if start.elapsed().as_secs_f64() > s.time_limit_s {
-            break ScpStatus::TimeLimit;
-        }
-        let merit = ev.objective + mu * ev.total_violation;
-        let prox = if tail { s.tail_proximal * scale } else { 0.0 };
-        iterations += 1;
-        let mut conic = model_settings(s, ev.max_violation);
-        if troubled {
+    }
+
+    /// The convex solver's settings for the next model.
+    fn conic_settings(&self) -> ConicSettings {
+        let mut conic = model_settings(self.s, self.ev.max_violation);
+        if self.troubled {
             conic.refinement_max_iter = conic.refinement_max_iter.max(REFINEMENT_AFTER_TROUBLE);
         }
-        conic.time_limit_s =
-            conic.time_limit_s.min((s.time_limit_s - start.elapsed().as_secs_f64()).max(1e-3));
-        let params = ModelParams { trust, mu, prox, settings: &conic };
-        let Some(step) = solve_lazily(p, &x, &ev, &params, &mut iterations, &mut reuse) else {
-            troubled = true;
-            failures += 1;
-            trust *= s.trust_shrink;
-            if best.is_some() && failures >= s.failures_with_feasible {
-                break ScpStatus::Stalled;
+        let left = self.s.time_limit_s - self.start.elapsed().as_secs_f64();
+        conic.time_limit_s = conic.time_limit_s.min(left.max(1e-3));
+        conic
+    }
+
+    /// One model solved and its step tried; the run's status when it ends here.
+    fn iterate(&mut self, abandon: &dyn Fn(f64, f64) -> bool) -> Option<ScpStatus> {
+        let s = self.s;
+        if self.iterations >= s.max_iterations {
+            return Some(ScpStatus::IterationLimit);
+        }
+        if self.start.elapsed().as_secs_f64() > s.time_limit_s {
+            return Some(ScpStatus::TimeLimit);
+        }
+        let merit = self.ev.objective + self.mu * self.ev.total_violation;
+        let prox = if self.tail { s.tail_proximal * self.scale } else { 0.0 };
+        self.iterations += 1;
+        let conic = self.conic_settings();
+        let params = ModelParams { trust: self.trust, mu: self.mu, prox, settings: &conic };
+        let Some(step) =
+            solve_lazily(self.p, &self.x, &self.ev, &params, &mut self.iterations, &mut self.reuse)
+        else {
+            self.troubled = true;
+            self.failures += 1;
+            self.trust *= s.trust_shrink;
+            if self.best.is_some() && self.failures >= s.failures_with_feasible {
+                return Some(ScpStatus::Stalled);
             }
-            if trust < s.trust_min {
-                break ScpStatus::SolverFailed;
-            }
-            continue;
+            return (self.trust < s.trust_min).then_some(ScpStatus::SolverFailed);
         };
-        failures = 0;
-        conic_iterations += step.conic_iterations;
-        troubled |= step.troubled;
-        let (xn, model, its) = (step.x, step.model, step.conic_iterations);
-        let predicted = merit - model;
+        self.failures = 0;
+        self.conic_iterations += step.conic_iterations;
+        self.troubled |= step.troubled;
+        let predicted = merit - step.model;
         let round_done = if predicted <= s.improvement_tol * merit.abs().max(1.0) {
             true
         } else {
-            let mut evn = evaluate(p, &xn);
-            let mut xn = xn;
-            let mut actual = merit - (evn.objective + mu * evn.total_violation);
-            if actual / predicted <= s.accept_ratio && s.second_order_correction {
-                // Second-order correction: the same model with each row shifted to its true
-                // value at the trial point pulls the step back onto curved constraints.
-                let shifted = shift_rows(&ev, &evn, &x, &xn);
-                iterations += 1;
-                if let Some(c) = solve_lazily(p, &x, &shifted, &params, &mut iterations, &mut reuse) {
-                    conic_iterations += c.conic_iterations;
-                    troubled |= c.troubled;
-                    let xc = c.x;
-                    let evc = evaluate(p, &xc);
-                    let actual_c = merit - (evc.objective + mu * evc.total_violation);
-                    if actual_c > actual {
-                        (xn, evn, actual) = (xc, evc, actual_c);
-                    }
-                }
-            }
-            let ratio = actual / predicted;
-            tracing::debug!(
-                iteration = iterations,
-                merit,
-                predicted,
-                actual,
-                trust,
-                mu,
-                objective = evn.objective,
-                violation = evn.max_violation,
-                conic_iterations = its,
-                "scp step"
-            );
-            if ratio > s.accept_ratio {
-                let change = (evn.objective - ev.objective).abs();
-                x = xn;
-                ev = evn;
-                note_feasible(&x, &ev, &mut best);
-                if ratio > s.grow_ratio {
-                    trust = (trust * s.trust_grow).min(s.trust_max);
-                }
-                if abandon(ev.objective, ev.max_violation) {
-                    break ScpStatus::Abandoned;
-                }
-                // Feasible and the objective has settled: done (the penalty's share of the
-                // predicted decrease is only the last bit of violation).
-                let settled = change <= s.improvement_tol * ev.objective.abs().max(1.0);
-                tail |= settled && ev.max_violation <= TAIL_BELOW;
-                if ev.max_violation <= s.violation_tol && settled {
-                    p.rescale(&x);
-                    ev = evaluate(p, &x);
-                    if ev.max_violation <= s.violation_tol {
-                        break ScpStatus::Converged;
-                    }
-                }
-                false
-            } else {
-                trust *= s.trust_shrink;
-                trust < s.trust_min
+            match self.try_step(step, merit, predicted, &params, abandon) {
+                Ok(done) => done,
+                Err(status) => return Some(status),
             }
         };
-        if !round_done {
-            continue;
+        if round_done {
+            self.end_round()
+        } else {
+            None
         }
-        // The model sees no more progress at this penalty: stop if feasible (under scales
-        // re-chosen at x), else raise the penalty.
-        p.rescale(&x);
-        ev = evaluate(p, &x);
-        note_feasible(&x, &ev, &mut best);
-        tracing::debug!(iteration = iterations, violation = ev.max_violation, mu, "scp round ends");
-        if ev.max_violation <= s.violation_tol {
-            break ScpStatus::Converged;
+    }
+
+    /// Accepts or rejects `step` by the ratio of actual to predicted merit decrease (after a
+    /// second-order correction when the ratio is poor). Ok(true): the round at this penalty
+    /// is done; Err: the run ends.
+    fn try_step(
+        &mut self,
+        step: Step,
+        merit: f64,
+        predicted: f64,
+        params: &ModelParams,
+        abandon: &dyn Fn(f64, f64) -> bool,
+    ) -> Result<bool, ScpStatus> {
+        let s = self.s;
+        let mu = self.mu;
+        let its = step.conic_iterations;
+        let mut xn = step.x;
+        let mut evn = evaluate(self.p, &xn);
+        let mut actual = merit - (evn.objective + mu * evn.total_violation);
+        if actual / predicted <= s.accept_ratio && s.second_order_correction {
+            // Second-order correction: the same model with each row shifted to its true
+            // value at the trial point pulls the step back onto curved constraints.
+            let shifted = shift_rows(&self.ev, &evn, &self.x, &xn);
+            self.iterations += 1;
+            if let Some(c) =
+                solve_lazily(self.p, &self.x, &shifted, params, &mut self.iterations, &mut self.reuse)
+            {
+                self.conic_iterations += c.conic_iterations;
+                self.troubled |= c.troubled;
+                let xc = c.x;
+                let evc = evaluate(self.p, &xc);
+                let actual_c = merit - (evc.objective + mu * evc.total_violation);
+                if actual_c > actual {
+                    (xn, evn, actual) = (xc, evc, actual_c);
+                }
+            }
         }
-        if mu >= mu_max {
-            break ScpStatus::Infeasible;
+        let ratio = actual / predicted;
+        tracing::debug!(
+            iteration = self.iterations,
+            merit,
+            predicted,
+            actual,
+            trust = self.trust,
+            mu,
+            objective = evn.objective,
+            violation = evn.max_violation,
+            conic_iterations = its,
+            "scp step"
+        );
+        if ratio <= s.accept_ratio {
+            self.trust *= s.trust_shrink;
+            return Ok(self.trust < s.trust_min);
         }
-        mu = (mu * s.penalty_growth).min(mu_max);
-        trust = trust.max(s.trust_init * 0.1);
-    };
-    tracing::debug!(reused = reuse.reused, fresh = reuse.fresh, ?status, "scp solvers");
-    let (x, objective, violation) = match (status, best) {
-        (ScpStatus::Converged, _) | (_, None) => (x, ev.objective, ev.max_violation),
-        (_, Some(b)) => b,
-    };
-    ScpResult {
-        status,
-        x,
-        objective,
-        violation,
-        iterations,
-        penalty: mu,
-        conic_iterations,
-        solvers_reused: reuse.reused,
+        let change = (evn.objective - self.ev.objective).abs();
+        self.x = xn;
+        self.ev = evn;
+        self.note_feasible();
+        if ratio > s.grow_ratio {
+            self.trust = (self.trust * s.trust_grow).min(s.trust_max);
+        }
+        if abandon(self.ev.objective, self.ev.max_violation) {
+            return Err(ScpStatus::Abandoned);
+        }
+        // Feasible and the objective has settled: done (the penalty's share of the
+        // predicted decrease is only the last bit of violation).
+        let settled = change <= s.improvement_tol * self.ev.objective.abs().max(1.0);
+        self.tail |= settled && self.ev.max_violation <= TAIL_BELOW;
+        if self.ev.max_violation <= s.violation_tol && settled {
+            self.p.rescale(&self.x);
+            self.ev = evaluate(self.p, &self.x);
+            if self.ev.max_violation <= s.violation_tol {
+                return Err(ScpStatus::Converged);
+            }
+        }
+        Ok(false)
+    }
+
+    /// The model sees no more progress at this penalty: stop if feasible (under scales
+    /// re-chosen at x), else raise the penalty.
+    fn end_round(&mut self) -> Option<ScpStatus> {
+        let s = self.s;
+        self.p.rescale(&self.x);
+        self.ev = evaluate(self.p, &self.x);
+        self.note_feasible();
+        tracing::debug!(
+            iteration = self.iterations,
+            violation = self.ev.max_violation,
+            mu = self.mu,
+            "scp round ends"
+        );
+        if self.ev.max_violation <= s.violation_tol {
+            return Some(ScpStatus::Converged);
+        }
+        if self.mu >= self.mu_max {
+            return Some(ScpStatus::Infeasible);
+        }
+        self.mu = (self.mu * s.penalty_growth).min(self.mu_max);
+        self.trust = self.trust.max(s.trust_init * 0.1);
+        None
+    }
+
+    fn finish(self, status: ScpStatus) -> ScpResult {
+        tracing::debug!(reused = self.reuse.reused, fresh = self.reuse.fresh, ?status, "scp solvers");
+        let (x, objective, violation) = match (status, self.best) {
+            (ScpStatus::Converged, _) | (_, None) => (self.x, self.ev.objective, self.ev.max_violation),
+            (_, Some(b)) => b,
+        };
+        ScpResult {
+            status,
+            x,
+            objective,
+            violation,
+            iterations: self.iterations,
+            penalty: self.mu,
+            conic_iterations: self.conic_iterations,
+            solvers_reused: self.reuse.reused,
+        }
     }
 }
 

@@ -12,7 +12,7 @@ use super::request::{
     start_velocity, PlannerDefaults,
 };
 use super::response::error_response;
-use crate::robot::RobotSetup;
+use crate::trajopt::RobotSetup;
 use crate::trajopt::{plan, PlannerSettings, Problem, Trajectory};
 use nalgebra::DVector;
 use std::sync::Arc;

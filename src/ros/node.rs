@@ -314,7 +314,7 @@ fn grow_and_plan(
     mut ctx: PlanContext,
     grower: Option<std::sync::Arc<std::sync::Mutex<Grower>>>,
     latest: Option<JointState>,
-    setup: Option<std::sync::Arc<crate::robot::RobotSetup>>,
+    setup: Option<std::sync::Arc<crate::trajopt::RobotSetup>>,
     received: Instant,
 ) -> Done {
     let points = outside_points(&req, &ctx, latest.as_ref());

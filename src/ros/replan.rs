@@ -3,7 +3,7 @@
 //! ROS I/O here).
 
 use super::msgs::{JointState, PlanTrajectoryRequest};
-use crate::robot::RobotSetup;
+use crate::trajopt::RobotSetup;
 use crate::trajopt::Trajectory;
 use nalgebra::DVector;
 use std::time::Instant;

@@ -9,7 +9,8 @@
 use super::config::NodeConfig;
 use super::objects::{ObjectChange, ObjectError, ObjectFrames, WorldObjects};
 use super::scene_msgs::CollisionObject;
-use crate::robot::{MeshResolver, RobotModel, RobotScene, RobotSetup, SceneFile};
+use crate::robot::{MeshResolver, RobotModel, RobotScene, SceneFile};
+use crate::trajopt::RobotSetup;
 use std::collections::HashSet;
 use std::path::Path;
 use std::sync::Arc;
@@ -111,7 +112,7 @@ impl CollisionWorld {
         scene.obstacles.extend(self.objects.obstacles());
         let robot = RobotScene::new(self.model.clone(), &scene, &self.meshes).map_err(|e| e.to_string())?;
         Ok(Some(Arc::new(RobotSetup {
-            scene: Arc::new(robot),
+            body: Arc::new(robot),
             // Planned to 5 % more at the samples, so that min_distance holds between them too
             // (the dense samples alone leave dips of about 0.5 %).
             min_distance: Some(self.min_distance_m * PLAN_MARGIN),

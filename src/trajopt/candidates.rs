@@ -134,31 +134,6 @@ fn run(
     refine: &RefineFn,
     tighten: Option<&TightenFn>,
 ) -> (Vec<Option<Refined>>, Option<(usize, Refined)>) {
-    let done: Mutex<Vec<Option<Refined>>> = Mutex::new(vec![None; n]);
-    let ready = Condvar::new();
-    let lock = || done.lock().unwrap_or_else(|e| e.into_inner());
-    let store = |i: usize, r: Refined| {
-        lock()[i] = Some(r);
-        ready.notify_all();
-    };
-    let all_leads_done = |g: &[Option<Refined>]| leads.iter().all(|&l| g[l].is_some());
-    // The feasible lead of least objective.
-    let best_lead = |g: &[Option<Refined>]| {
-        let feasible = leads.iter().filter_map(|&l| Some((l, g[l].as_ref()?))).filter(|(_, r)| r.feasible);
-        feasible.min_by(|a, b| a.1.objective.total_cmp(&b.1.objective)).map(|(l, r)| (l, r.clone()))
-    };
-    let lead_best = OnceLock::new();
-    let wait_for_leads = || {
-        *lead_best.get_or_init(|| {
-            let mut g = lock();
-            while !all_leads_done(&g) {
-                g = ready.wait(g).unwrap_or_else(|e| e.into_inner());
-            }
-            best_lead(&g).map_or(f64::INFINITY, |(_, r)| r.objective)
-        })
-    };
-    let never = || f64::INFINITY;
-    let (early_claimed, early) = (AtomicBool::new(false), Mutex::new(None));
     // Queue positions: the lead refined elsewhere, the other leads, then the rest.
     let mut queue: Vec<usize> = started.iter().map(|s| s.0).collect();
     for &i in leads.iter().chain(ids) {
@@ -166,8 +141,18 @@ fn run(
             queue.push(i);
         }
     }
-    let cores = Cores::new(rayon::current_num_threads().max(1));
-    let started = Mutex::new(started.map(|st| st.1));
+    let pool = Pool {
+        done: Mutex::new(vec![None; n]),
+        ready: Condvar::new(),
+        leads,
+        lead_best: OnceLock::new(),
+        cores: Cores::new(rayon::current_num_threads().max(1)),
+        started: Mutex::new(started.map(|st| st.1)),
+        refine,
+        tighten,
+        early_claimed: AtomicBool::new(false),
+        early: Mutex::new(None),
+    };
     let next = AtomicUsize::new(0);
     std::thread::scope(|s| {
         for _ in 0..queue.len().min(MAX_THREADS) {
@@ -175,43 +160,102 @@ fn run(
                 // Queue position k, taken in order.
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&i) = queue.get(k) else { break };
-                let _unwind = OnUnwind { i, store: &store, cores: &cores };
-                cores.acquire(k);
-                let st = if k == 0 { started.lock().unwrap_or_else(|e| e.into_inner()).take() } else { None };
-                let r = match st {
-                    // The core is held while the refinement under way elsewhere uses it.
-                    Some(wait) => wait().unwrap_or_else(|| refine(i, &never)),
-                    None if leads.contains(&i) => refine(i, &never),
-                    None => {
-                        // A candidate waiting for the leads gives its core to another meanwhile.
-                        let best = || {
-                            if let Some(&b) = lead_best.get() {
-                                return b;
-                            }
-                            cores.release();
-                            let b = wait_for_leads();
-                            cores.acquire(k);
-                            b
-                        };
-                        refine(i, &best)
-                    }
-                };
-                store(i, r);
-                if let Some(t) = tighten.filter(|_| leads.contains(&i)) {
-                    // The core is still held: the best lead's tightening is the critical path.
-                    let best = Some(lock()).filter(|g| all_leads_done(g)).and_then(|g| best_lead(&g));
-                    if let Some((b, prev)) = best.filter(|_| !early_claimed.swap(true, Ordering::AcqRel)) {
-                        if let Some(r) = t(b, &prev) {
-                            *early.lock().unwrap_or_else(|e| e.into_inner()) = Some((b, r));
-                        }
-                    }
-                }
-                cores.release();
+                pool.candidate(k, i);
             });
         }
     });
-    let early = early.into_inner().unwrap_or_else(|e| e.into_inner());
-    (done.into_inner().unwrap_or_else(|e| e.into_inner()), early)
+    let early = pool.early.into_inner().unwrap_or_else(|e| e.into_inner());
+    (pool.done.into_inner().unwrap_or_else(|e| e.into_inner()), early)
+}
+
+/// What the threads of one [`run`] share.
+struct Pool<'a> {
+    /// The results so far.
+    done: Mutex<Vec<Option<Refined>>>,
+    /// Notified at every result.
+    ready: Condvar,
+    leads: &'a [usize],
+    /// The best feasible lead's objective, once every lead is done.
+    lead_best: OnceLock<f64>,
+    cores: Cores,
+    /// The lead refined elsewhere, until queue position 0 takes it.
+    started: Mutex<Option<Started<'a>>>,
+    refine: &'a RefineFn<'a>,
+    tighten: Option<&'a TightenFn<'a>>,
+    /// Whether a thread has taken on the early tightening, and its result.
+    early_claimed: AtomicBool,
+    early: Mutex<Option<(usize, Refined)>>,
+}
+
+impl Pool<'_> {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<Option<Refined>>> {
+        self.done.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn store(&self, i: usize, r: Refined) {
+        self.lock()[i] = Some(r);
+        self.ready.notify_all();
+    }
+
+    fn all_leads_done(&self, g: &[Option<Refined>]) -> bool {
+        self.leads.iter().all(|&l| g[l].is_some())
+    }
+
+    /// The feasible lead of least objective.
+    fn best_lead(&self, g: &[Option<Refined>]) -> Option<(usize, Refined)> {
+        let feasible =
+            (self.leads.iter().filter_map(|&l| Some((l, g[l].as_ref()?)))).filter(|(_, r)| r.feasible);
+        feasible.min_by(|a, b| a.1.objective.total_cmp(&b.1.objective)).map(|(l, r)| (l, r.clone()))
+    }
+
+    fn wait_for_leads(&self) -> f64 {
+        *self.lead_best.get_or_init(|| {
+            let mut g = self.lock();
+            while !self.all_leads_done(&g) {
+                g = self.ready.wait(g).unwrap_or_else(|e| e.into_inner());
+            }
+            self.best_lead(&g).map_or(f64::INFINITY, |(_, r)| r.objective)
+        })
+    }
+
+    /// Refines candidate `i`, at queue position `k`: the leads never abandoned, the others
+    /// against the best feasible lead; after a lead, the best lead's early tightening.
+    fn candidate(&self, k: usize, i: usize) {
+        let store = |i: usize, r: Refined| self.store(i, r);
+        let _unwind = OnUnwind { i, store: &store, cores: &self.cores };
+        self.cores.acquire(k);
+        let never = || f64::INFINITY;
+        let st = if k == 0 { self.started.lock().unwrap_or_else(|e| e.into_inner()).take() } else { None };
+        let r = match st {
+            // The core is held while the refinement under way elsewhere uses it.
+            Some(wait) => wait().unwrap_or_else(|| (self.refine)(i, &never)),
+            None if self.leads.contains(&i) => (self.refine)(i, &never),
+            None => {
+                // A candidate waiting for the leads gives its core to another meanwhile.
+                let best = || {
+                    if let Some(&b) = self.lead_best.get() {
+                        return b;
+                    }
+                    self.cores.release();
+                    let b = self.wait_for_leads();
+                    self.cores.acquire(k);
+                    b
+                };
+                (self.refine)(i, &best)
+            }
+        };
+        self.store(i, r);
+        if let Some(t) = self.tighten.filter(|_| self.leads.contains(&i)) {
+            // The core is still held: the best lead's tightening is the critical path.
+            let best = Some(self.lock()).filter(|g| self.all_leads_done(g)).and_then(|g| self.best_lead(&g));
+            if let Some((b, prev)) = best.filter(|_| !self.early_claimed.swap(true, Ordering::AcqRel)) {
+                if let Some(r) = t(b, &prev) {
+                    *self.early.lock().unwrap_or_else(|e| e.into_inner()) = Some((b, r));
+                }
+            }
+        }
+        self.cores.release();
+    }
 }
 
 /// Should a refinement panic, stores a placeholder for its candidate and frees a core, so that

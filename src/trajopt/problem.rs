@@ -202,7 +202,7 @@ pub struct Problem {
     pub solver: SolverOptions,
     /// The robot, when the configuration is a robot's (minimum distance to its scene,
     /// task-space constraints); none: a point robot.
-    pub robot: Option<std::sync::Arc<crate::robot::RobotSetup>>,
+    pub robot: Option<std::sync::Arc<super::robot_setup::RobotSetup>>,
 }
 
 impl Problem {

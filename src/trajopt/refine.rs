@@ -4,21 +4,25 @@
 //! The convex part is exact and shared with the restriction: control points in regions,
 //! duration bounds, exact velocity bounds, C0, subspaces, zero derivatives, joint velocity
 //! bounds and every cost. The surrogates (eq. 3.10, 3.14) are replaced by the true
-//! derivative bounds and continuity ([`terms`](crate::nonlinear::terms)), and obstacles the
+//! derivative bounds and continuity ([`terms`](super::rows::terms)), and obstacles the
 //! regions don't know add minimum-distance rows at sample points.
 
 use super::constraints as cons;
 use super::costs::segment_costs;
+use super::layout::Layout;
 use super::problem::Problem;
 use super::result::RefineStatus;
+use super::rows::{
+    ContinuityTerm, DerivativeBoundTerm, DistanceModel, DistanceSample, DistanceTerm, PointObstacles,
+    TaskTerm,
+};
 use super::transcribe::{Transcription, VertexKind};
 use crate::conic::{ConicProgram, ConicSettings, Var};
 use crate::gcs::restriction::LAZY_TOL;
 use crate::gcs::{AffineExpr, ConeType, Constraint, Cost, Emitter, VertexId};
 use crate::geometry::{estimate_extent, ConvexSet};
 use crate::nonlinear::{
-    solve_scp_with, ContinuityTerm, DerivativeBoundTerm, DistanceModel, DistanceSample, DistanceTerm,
-    LinearizedRow, NonlinearProgram, PointObstacles, RowKind, ScpSettings,
+    solve_scp_with, LinearizedRow, NonlinearProgram, RowKind, ScpResult, ScpSettings, ScpStatus,
 };
 
 /// H-polytope regions with at least this many faces have their rows added lazily (the 7-D
@@ -48,12 +52,12 @@ pub struct PathProgram<'m> {
     continuity: Vec<ContinuityTerm>,
     distance: Vec<DistanceTerm>,
     /// Samples added by [`Self::add_dense_distance_samples`] (or carried over), by segment.
-    dense_added: Vec<(super::layout::Layout, f64)>,
+    dense_added: Vec<(Layout, f64)>,
     model: Option<&'m dyn DistanceModel>,
     min_distance: f64,
     /// Task-space constraints of the robot, if any.
-    tasks: Vec<super::task_terms::TaskTerm>,
-    robot: Option<&'m crate::robot::RobotSetup>,
+    tasks: Vec<TaskTerm>,
+    robot: Option<&'m super::robot_setup::RobotSetup>,
 }
 
 /// Number of distance samples on a segment in `region` (thesis Algorithm 1: the region's
@@ -113,75 +117,86 @@ impl<'m> PathProgram<'m> {
             VertexKind::Dummy => None,
         };
         for k in 0..vertices.len() {
-            let Some((gi, ri)) = region_of(k) else { continue };
-            let (g, l) = (&problem.subgraphs[gi], place(k));
-            let region = &g.regions[ri];
-            let many = matches!(region, ConvexSet::HPolytope(h) if h.num_faces() >= LAZY_REGION_FACES);
-            if let Some(robot) = &problem.robot {
-                for (ti, t) in robot.tasks.iter().enumerate().filter(|(_, t)| t.subgraph == gi) {
-                    p.tasks.extend(t.s.iter().map(|&s| super::task_terms::TaskTerm { seg: l, s, task: ti }));
-                }
-                if robot.released.contains(&gi) {
-                    continue; // the point is free: its task constraints hold instead
-                }
-            }
-            for c in cons::control_points_in_region(&l, region) {
-                if many && c.cone == ConeType::Nonneg {
-                    p.lazy_rows.extend(c.rows);
-                } else {
-                    p.constraints.push(c);
-                }
-            }
-            if !l.has_h() {
-                continue;
-            }
-            p.durations.push(l.h());
-            for c in 0..=l.order {
-                p.points.extend((0..l.n).map(|j| (l.r(c, j), j)));
-            }
-            p.constraints.push(cons::duration_bounds(&l, g.h_min, g.h_max));
-            if let Some(v) = &g.velocity_bounds {
-                // Lazy, like the rows of large regions: most are far from active, and on the
-                // 2-D benchmarks a model without them solves ~25 % faster (same solve counts).
-                p.lazy_rows.extend(cons::velocity_bounds(&l, v).rows);
-            }
-            p.costs.extend(segment_costs(&l, &g.costs));
-            for d in &g.derivative_bounds {
-                p.bounds.push(DerivativeBoundTerm::new(l, d.order, d.bounds.clone()));
-            }
-            if model.is_some() {
-                let m = sample_count(&g.regions[ri], problem.sample_step);
-                p.distance.extend((0..=m).map(|i| DistanceTerm::new(l, i as f64 / m as f64)));
+            if let Some((gi, ri)) = region_of(k) {
+                p.add_segment(problem, place(k), gi, ri);
             }
         }
         for k in 1..vertices.len() {
-            let (Some((gu, _)), Some((gv, _))) = (region_of(k - 1), region_of(k)) else { continue };
-            let (u, v) = (place(k - 1), place(k));
-            p.constraints.push(cons::position_continuity(&u, &v));
-            let (order, zero) = if gu == gv {
-                (problem.subgraphs[gu].continuity_order, 0)
-            } else {
-                let Some(c) = problem.connections.iter().find(|c| c.from == gu && c.to == gv) else {
-                    continue;
-                };
-                if let Some(s) = &c.subspace {
-                    p.constraints.extend(cons::point_in_set(s, |j| u.endpoint(true, j)));
-                }
-                for (l, at_end) in [(&u, true), (&v, false)] {
-                    if l.has_h() {
-                        p.constraints.extend(cons::zero_derivatives(l, at_end, c.zero_derivatives));
-                        if let Some(b) = &c.velocity_bounds {
-                            p.constraints.push(cons::endpoint_velocity_bounds(l, at_end, b));
-                        }
-                    }
-                }
-                (c.continuity_order, c.zero_derivatives)
-            };
-            // Orders up to `zero` already hold: both sides are zero there.
-            let top = order.min(u.order).min(v.order);
-            p.continuity.extend((zero + 1..=top).map(|n| ContinuityTerm::new(u, v, n)));
+            if let (Some((gu, _)), Some((gv, _))) = (region_of(k - 1), region_of(k)) {
+                p.add_joint(problem, (place(k - 1), gu), (place(k), gv));
+            }
         }
         p
+    }
+
+    /// The rows and costs of one segment, with variables `l`, in region `ri` of subgraph `gi`.
+    fn add_segment(&mut self, problem: &Problem, l: Layout, gi: usize, ri: usize) {
+        let g = &problem.subgraphs[gi];
+        let region = &g.regions[ri];
+        let many = matches!(region, ConvexSet::HPolytope(h) if h.num_faces() >= LAZY_REGION_FACES);
+        if let Some(robot) = &problem.robot {
+            for (ti, t) in robot.tasks.iter().enumerate().filter(|(_, t)| t.subgraph == gi) {
+                self.tasks.extend(t.s.iter().map(|&s| TaskTerm { seg: l, s, task: ti }));
+            }
+            if robot.released.contains(&gi) {
+                return; // the point is free: its task constraints hold instead
+            }
+        }
+        for c in cons::control_points_in_region(&l, region) {
+            if many && c.cone == ConeType::Nonneg {
+                self.lazy_rows.extend(c.rows);
+            } else {
+                self.constraints.push(c);
+            }
+        }
+        if !l.has_h() {
+            return;
+        }
+        self.durations.push(l.h());
+        for c in 0..=l.order {
+            self.points.extend((0..l.n).map(|j| (l.r(c, j), j)));
+        }
+        self.constraints.push(cons::duration_bounds(&l, g.h_min, g.h_max));
+        if let Some(v) = &g.velocity_bounds {
+            // Lazy, like the rows of large regions: most are far from active.
+            self.lazy_rows.extend(cons::velocity_bounds(&l, v).rows);
+        }
+        self.costs.extend(segment_costs(&l, &g.costs));
+        for d in &g.derivative_bounds {
+            self.bounds.push(DerivativeBoundTerm::new(l, d.order, d.bounds.clone()));
+        }
+        if self.model.is_some() {
+            let m = sample_count(region, problem.sample_step);
+            self.distance.extend((0..=m).map(|i| DistanceTerm::new(l, i as f64 / m as f64)));
+        }
+    }
+
+    /// The rows of the joint between segment `u` (of subgraph `gu`) and the next, `v` (of
+    /// `gv`): C0, the connection's subspace, zero derivatives and velocity bounds, and exact
+    /// continuity above the orders that are zero on both sides.
+    fn add_joint(&mut self, problem: &Problem, (u, gu): (Layout, usize), (v, gv): (Layout, usize)) {
+        self.constraints.push(cons::position_continuity(&u, &v));
+        let (order, zero) = if gu == gv {
+            (problem.subgraphs[gu].continuity_order, 0)
+        } else {
+            let Some(c) = problem.connections.iter().find(|c| c.from == gu && c.to == gv) else {
+                return;
+            };
+            if let Some(s) = &c.subspace {
+                self.constraints.extend(cons::point_in_set(s, |j| u.endpoint(true, j)));
+            }
+            for (l, at_end) in [(&u, true), (&v, false)] {
+                if l.has_h() {
+                    self.constraints.extend(cons::zero_derivatives(l, at_end, c.zero_derivatives));
+                    if let Some(b) = &c.velocity_bounds {
+                        self.constraints.push(cons::endpoint_velocity_bounds(l, at_end, b));
+                    }
+                }
+            }
+            (c.continuity_order, c.zero_derivatives)
+        };
+        let top = order.min(u.order).min(v.order);
+        self.continuity.extend((zero + 1..=top).map(|n| ContinuityTerm::new(u, v, n)));
     }
 
     /// Activates the lazy region rows that `x` violates or nearly meets (within 2 % of the
@@ -215,7 +230,7 @@ impl<'m> PathProgram<'m> {
     pub fn add_dense_distance_samples(&mut self, x: &[f64]) -> usize {
         let Some(robot) = self.robot else { return 0 };
         let Some(d_min) = robot.min_distance else { return 0 };
-        let mut segments: Vec<super::layout::Layout> = self.distance.iter().map(|t| t.seg).collect();
+        let mut segments: Vec<Layout> = self.distance.iter().map(|t| t.seg).collect();
         segments.dedup();
         let mut added = Vec::new();
         for l in segments {
@@ -242,7 +257,7 @@ impl<'m> PathProgram<'m> {
     }
 
     /// Adds distance samples `(segment, s)` found by an earlier run on the same path.
-    pub fn add_distance_samples(&mut self, samples: &[(super::layout::Layout, f64)]) {
+    pub fn add_distance_samples(&mut self, samples: &[(Layout, f64)]) {
         self.dense_added.extend_from_slice(samples);
         self.distance.extend(samples.iter().map(|&(l, s)| DistanceTerm::new(l, s)));
     }
@@ -465,7 +480,7 @@ pub struct Refined {
     pub time_s: f64,
     /// Distance samples added between the default ones (segment, s): a later run on the same
     /// path starts with them instead of finding them again.
-    pub dense: Vec<(super::layout::Layout, f64)>,
+    pub dense: Vec<(Layout, f64)>,
 }
 
 /// Makes `x` feasible to solver precision: durations stretched by `1 + ε`, then the control
@@ -592,7 +607,7 @@ pub fn refine_path(
     warm: &[Vec<f64>],
     settings: &RefineSettings,
     scp: &ScpSettings,
-    dense: &[(super::layout::Layout, f64)],
+    dense: &[(Layout, f64)],
     abandon: &dyn Fn(f64, f64) -> bool,
 ) -> Refined {
     let (problem, tr, model) = (ctx.problem, ctx.tr, ctx.model);
@@ -616,30 +631,10 @@ pub fn refine_path(
     prog.set_span(&x0);
     prog.lazy_active = vec![false; prog.lazy_rows.len()];
     prog.activate_near(&x0);
-    let split = |x: &[f64], prog: &PathProgram| -> Vec<Vec<f64>> {
-        vertices
-            .iter()
-            .enumerate()
-            .map(|(k, &v)| x[prog.offsets[k]..prog.offsets[k] + tr.layouts[v].dim()].to_vec())
-            .collect()
-    };
     let mut scp = scp.clone();
     scp.time_limit_s = scp.time_limit_s.min(settings.time_limit_s);
-    let mut r = solve_scp_with(&mut prog, &x0, &scp, abandon);
-    // Denser distance samples where the robot comes too close between samples (at most 3 rounds).
-    for _ in 0..3 {
-        use crate::nonlinear::ScpStatus as S;
-        if matches!(r.status, S::Abandoned | S::TimeLimit) || !r.x.iter().all(|v| v.is_finite()) {
-            break;
-        }
-        if prog.add_dense_distance_samples(&r.x) == 0 {
-            break;
-        }
-        let (from, done) = (r.x.clone(), r.iterations);
-        r = solve_scp_with(&mut prog, &from, &scp, abandon);
-        r.iterations += done;
-    }
-    if r.status == crate::nonlinear::ScpStatus::Abandoned {
+    let r = scp_with_dense_samples(&mut prog, &x0, &scp, abandon);
+    if r.status == ScpStatus::Abandoned {
         let mut out = Refined::skipped(RefineStatus::Abandoned {
             objective: r.objective,
             iterations: r.iterations,
@@ -649,7 +644,7 @@ pub fn refine_path(
         out.time_s = start.elapsed().as_secs_f64();
         return out;
     }
-    let finished = r.status != crate::nonlinear::ScpStatus::TimeLimit;
+    let finished = r.status != ScpStatus::TimeLimit;
     let mut what = format!("SCP {:?}", r.status);
     let mut x = r.x;
     let mut solves = r.iterations;
@@ -664,11 +659,52 @@ pub fn refine_path(
             _ => what.push_str(", polish failed"),
         }
     }
-    let (eq, le) = violations(&mut prog, &x);
+    let values = (vertices.iter().enumerate())
+        .map(|(k, &v)| x[prog.offsets[k]..prog.offsets[k] + tr.layouts[v].dim()].to_vec())
+        .collect();
+    let out = verdict(&mut prog, &x, settings, finished);
+    Refined {
+        values,
+        solves,
+        detail: format!("{what}, {solves} convex solves"),
+        time_s: start.elapsed().as_secs_f64(),
+        ..out
+    }
+}
+
+/// SCP from `x0`, then again from its result with denser distance samples where the robot
+/// comes too close between samples (at most 3 rounds).
+fn scp_with_dense_samples(
+    prog: &mut PathProgram,
+    x0: &[f64],
+    scp: &ScpSettings,
+    abandon: &dyn Fn(f64, f64) -> bool,
+) -> ScpResult {
+    let mut r = solve_scp_with(prog, x0, scp, abandon);
+    for _ in 0..3 {
+        if matches!(r.status, ScpStatus::Abandoned | ScpStatus::TimeLimit)
+            || !r.x.iter().all(|v| v.is_finite())
+        {
+            break;
+        }
+        if prog.add_dense_distance_samples(&r.x) == 0 {
+            break;
+        }
+        let (from, done) = (r.x.clone(), r.iterations);
+        r = solve_scp_with(prog, &from, scp, abandon);
+        r.iterations += done;
+    }
+    r
+}
+
+/// Whether `x` is feasible (every row within the tolerances), its objective and violation;
+/// the caller fills in the values, counts and times.
+fn verdict(prog: &mut PathProgram, x: &[f64], settings: &RefineSettings, finished: bool) -> Refined {
+    let (eq, le) = violations(prog, x);
     let violation = eq.max(le);
     let feasible =
         le <= settings.violation_tol && eq <= settings.continuity_tol && x.iter().all(|v| v.is_finite());
-    let objective = prog.objective(&x);
+    let objective = prog.objective(x);
     let status = match (feasible, finished) {
         (true, true) => RefineStatus::Solved,
         (true, false) => RefineStatus::BestSoFar,
@@ -679,11 +715,11 @@ pub fn refine_path(
         finished,
         objective,
         violation,
-        values: split(&x, &prog),
-        solves,
+        values: Vec::new(),
+        solves: 0,
         status,
-        detail: format!("{what}, {solves} convex solves"),
-        time_s: start.elapsed().as_secs_f64(),
+        detail: String::new(),
+        time_s: 0.0,
         dense: prog.dense_added.clone(),
     }
 }

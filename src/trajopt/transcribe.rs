@@ -267,31 +267,154 @@ pub fn transcribe_with(
     opts: &TranscriptionSettings,
     cache: &IntersectionCache,
 ) -> Result<Transcription, GeometryError> {
-    let mut graph = Graph::new();
-    let mut kinds = Vec::new();
-    let mut layouts = Vec::new();
-    let mut ids: Vec<Vec<VertexId>> = Vec::new();
-    // copies[v]: every vertex standing for the same region as v (McCormick pieces), v first.
-    let mut copies: HashMap<VertexId, Vec<VertexId>> = HashMap::new();
-    for (gi, g) in p.subgraphs.iter().enumerate() {
-        let mut row = Vec::new();
-        let ranges = mccormick_ranges(p, g);
-        for r in 0..g.regions.len() {
-            let mut these = Vec::new();
-            for range in &ranges {
-                let (v, l) = region_vertex(p, g, r, opts, *range);
-                these.push(graph.add_vertex(v));
-                kinds.push(VertexKind::Region { subgraph: gi, region: r });
-                layouts.push(l);
-            }
-            row.push(these[0]);
-            copies.insert(these[0], these);
-        }
-        ids.push(row);
+    let mut b = Builder::vertices(p, opts);
+    let (cands, explicit) = edge_candidates(p, &b.ids);
+    let keep = test_candidates(&cands, cache)?;
+    for (u0, v0) in explicit {
+        let gi = match b.kinds[u0] {
+            VertexKind::Region { subgraph, .. } => subgraph,
+            VertexKind::Dummy => usize::MAX,
+        };
+        let g = &p.subgraphs[gi];
+        b.add_edges(u0, v0, |u, v| internal_edge(u, v, g));
     }
-    let all = |v: VertexId| copies.get(&v).cloned().unwrap_or_else(|| vec![v]);
+    b.add_intersecting_edges(&cands, &keep);
+    for (c, _) in cands.iter().zip(&keep).filter(|(c, k)| **k && !c.mirror) {
+        if let Some(ci) = c.conn {
+            b.add_edges(c.u, c.v, |lu, lv| connection_edge(p, &p.connections[ci], lu, lv));
+        }
+    }
+    let source = b.terminal(p.source, true);
+    let target = b.terminal(p.target, false);
+    let twin = b.twins();
+    let Builder { graph, kinds, layouts, .. } = b;
+    Ok(Transcription { graph, source, target, kinds, layouts, twin })
+}
 
-    // Candidate edges: inside subgraphs of order ≥ 1, then along connections.
+/// A graph under construction, with what its vertices stand for.
+struct Builder<'p> {
+    p: &'p Problem,
+    graph: Graph,
+    kinds: Vec<VertexKind>,
+    layouts: Vec<Layout>,
+    /// `ids[g][r]`: the (first) vertex of region r of subgraph g.
+    ids: Vec<Vec<VertexId>>,
+    /// `copies[v]`: every vertex standing for the same region as v (McCormick pieces), v first.
+    copies: HashMap<VertexId, Vec<VertexId>>,
+}
+
+impl<'p> Builder<'p> {
+    /// One vertex per region (several per McCormick piece), no edges.
+    fn vertices(p: &'p Problem, opts: &TranscriptionSettings) -> Self {
+        let mut b = Builder {
+            p,
+            graph: Graph::new(),
+            kinds: Vec::new(),
+            layouts: Vec::new(),
+            ids: Vec::new(),
+            copies: HashMap::new(),
+        };
+        for (gi, g) in p.subgraphs.iter().enumerate() {
+            let mut row = Vec::new();
+            let ranges = mccormick_ranges(p, g);
+            for r in 0..g.regions.len() {
+                let mut these = Vec::new();
+                for range in &ranges {
+                    let (v, l) = region_vertex(p, g, r, opts, *range);
+                    these.push(b.graph.add_vertex(v));
+                    b.kinds.push(VertexKind::Region { subgraph: gi, region: r });
+                    b.layouts.push(l);
+                }
+                row.push(these[0]);
+                b.copies.insert(these[0], these);
+            }
+            b.ids.push(row);
+        }
+        b
+    }
+
+    fn all(&self, v: VertexId) -> Vec<VertexId> {
+        self.copies.get(&v).cloned().unwrap_or_else(|| vec![v])
+    }
+
+    /// Edges from every copy of `u0` to every copy of `v0`, with constraints `edge(lu, lv)`.
+    fn add_edges(&mut self, u0: VertexId, v0: VertexId, edge: impl Fn(&Layout, &Layout) -> Vec<Constraint>) {
+        for u in self.all(u0) {
+            for v in self.all(v0) {
+                let c = edge(&self.layouts[u], &self.layouts[v]);
+                self.graph.add_edge(u, v, c, Vec::new());
+            }
+        }
+    }
+
+    /// The edges between intersecting regions of each subgraph, in a fixed order (i → j for
+    /// all i ≠ j, row by row), so that edge ids, and with them the seeded rounding, do not
+    /// depend on how pairs were tested.
+    fn add_intersecting_edges(&mut self, cands: &[EdgeCandidate], keep: &[bool]) {
+        let mut internal: HashMap<(VertexId, VertexId), bool> = HashMap::new();
+        for (c, &k) in cands.iter().zip(keep).filter(|(c, _)| c.mirror) {
+            internal.insert((c.u, c.v), k);
+            internal.insert((c.v, c.u), k);
+        }
+        let p = self.p;
+        for (gi, g) in p.subgraphs.iter().enumerate() {
+            if g.order == 0 || g.edges != EdgeRule::Intersecting {
+                continue;
+            }
+            for i in 0..g.regions.len() {
+                for j in (0..g.regions.len()).filter(|&j| j != i) {
+                    let (u0, v0) = (self.ids[gi][i], self.ids[gi][j]);
+                    if internal.get(&(u0, v0)).copied().unwrap_or(false) {
+                        self.add_edges(u0, v0, |u, v| internal_edge(u, v, g));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The source (target) vertex of subgraph `gi`: its single region, or a dummy joined to
+    /// every region.
+    fn terminal(&mut self, gi: usize, is_source: bool) -> VertexId {
+        if self.ids[gi].len() == 1 && self.all(self.ids[gi][0]).len() == 1 {
+            return self.ids[gi][0];
+        }
+        let name = if is_source { "source" } else { "target" };
+        let d = self.graph.add_vertex(Vertex { name: name.into(), ..Vertex::default() });
+        self.kinds.push(VertexKind::Dummy);
+        self.layouts.push(Layout::new(0, 0));
+        let regions: Vec<VertexId> = self.ids[gi].iter().flat_map(|&r| self.all(r)).collect();
+        for r in regions {
+            if is_source {
+                self.graph.add_edge(d, r, Vec::new(), Vec::new());
+            } else {
+                self.graph.add_edge(r, d, Vec::new(), Vec::new());
+            }
+        }
+        d
+    }
+
+    /// Each vertex's twin: the first vertex of the first equal region of its subgraph
+    /// (copies of one region, McCormick pieces, are twins too: their paths refine alike).
+    fn twins(&self) -> Vec<VertexId> {
+        (0..self.kinds.len())
+            .map(|v| match self.kinds[v] {
+                VertexKind::Region { subgraph, region } => {
+                    let regions = &self.p.subgraphs[subgraph].regions;
+                    let first = (0..region).find(|&r| regions[r] == regions[region]).unwrap_or(region);
+                    self.ids[subgraph][first]
+                }
+                VertexKind::Dummy => v,
+            })
+            .collect()
+    }
+}
+
+/// Candidate edges: pairs of regions inside subgraphs of order ≥ 1 (to test for
+/// intersection; explicit pairs apart), then along connections.
+fn edge_candidates<'p>(
+    p: &'p Problem,
+    ids: &[Vec<VertexId>],
+) -> (Vec<EdgeCandidate<'p>>, Vec<(VertexId, VertexId)>) {
     let mut cands: Vec<EdgeCandidate> = Vec::new();
     let mut explicit: Vec<(VertexId, VertexId)> = Vec::new();
     for (gi, g) in p.subgraphs.iter().enumerate() {
@@ -300,7 +423,7 @@ pub fn transcribe_with(
         }
         match &g.edges {
             EdgeRule::Intersecting => {
-                // Each unordered pair is tested once; both directions are added below.
+                // Each unordered pair is tested once; both directions are added.
                 for i in 0..g.regions.len() {
                     for j in i + 1..g.regions.len() {
                         let sets = [&g.regions[i], &g.regions[j]];
@@ -325,80 +448,7 @@ pub fn transcribe_with(
             }
         }
     }
-    let keep = test_candidates(&cands, cache)?;
-    let region_of = |v: VertexId| match kinds[v] {
-        VertexKind::Region { subgraph, .. } => subgraph,
-        VertexKind::Dummy => usize::MAX,
-    };
-    for (u0, v0) in explicit {
-        let g = &p.subgraphs[region_of(u0)];
-        for (u, v) in all(u0).into_iter().flat_map(|u| all(v0).into_iter().map(move |v| (u, v))) {
-            graph.add_edge(u, v, internal_edge(&layouts[u], &layouts[v], g), Vec::new());
-        }
-    }
-    // Edges in a fixed order (i → j for all i ≠ j, row by row; then connections), so that
-    // edge ids, and with them the seeded rounding, do not depend on how pairs were tested.
-    let mut internal: HashMap<(VertexId, VertexId), bool> = HashMap::new();
-    for (c, &k) in cands.iter().zip(&keep).filter(|(c, _)| c.mirror) {
-        internal.insert((c.u, c.v), k);
-        internal.insert((c.v, c.u), k);
-    }
-    for (gi, g) in p.subgraphs.iter().enumerate() {
-        if g.order == 0 || g.edges != EdgeRule::Intersecting {
-            continue;
-        }
-        for i in 0..g.regions.len() {
-            for j in (0..g.regions.len()).filter(|&j| j != i) {
-                let (u0, v0) = (ids[gi][i], ids[gi][j]);
-                if internal.get(&(u0, v0)).copied().unwrap_or(false) {
-                    for (u, v) in all(u0).into_iter().flat_map(|u| all(v0).into_iter().map(move |v| (u, v))) {
-                        graph.add_edge(u, v, internal_edge(&layouts[u], &layouts[v], g), Vec::new());
-                    }
-                }
-            }
-        }
-    }
-    for (c, _) in cands.iter().zip(&keep).filter(|(c, k)| **k && !c.mirror) {
-        if let Some(ci) = c.conn {
-            for (u, v) in all(c.u).into_iter().flat_map(|u| all(c.v).into_iter().map(move |v| (u, v))) {
-                let (lu, lv) = (layouts[u], layouts[v]);
-                graph.add_edge(u, v, connection_edge(p, &p.connections[ci], &lu, &lv), Vec::new());
-            }
-        }
-    }
-
-    // Sources and targets: the single region, or a dummy joined to every region.
-    let mut terminal = |gi: usize, is_source: bool, graph: &mut Graph| -> VertexId {
-        if ids[gi].len() == 1 && all(ids[gi][0]).len() == 1 {
-            return ids[gi][0];
-        }
-        let name = if is_source { "source" } else { "target" };
-        let d = graph.add_vertex(Vertex { name: name.into(), ..Vertex::default() });
-        kinds.push(VertexKind::Dummy);
-        layouts.push(Layout::new(0, 0));
-        for r in ids[gi].iter().flat_map(|&r| all(r)) {
-            if is_source {
-                graph.add_edge(d, r, Vec::new(), Vec::new());
-            } else {
-                graph.add_edge(r, d, Vec::new(), Vec::new());
-            }
-        }
-        d
-    };
-    let source = terminal(p.source, true, &mut graph);
-    let target = terminal(p.target, false, &mut graph);
-    // Copies of one region (McCormick pieces) are twins too: their paths refine alike.
-    let twin = (0..kinds.len())
-        .map(|v| match kinds[v] {
-            VertexKind::Region { subgraph, region } => {
-                let regions = &p.subgraphs[subgraph].regions;
-                let first = (0..region).find(|&r| regions[r] == regions[region]).unwrap_or(region);
-                ids[subgraph][first]
-            }
-            VertexKind::Dummy => v,
-        })
-        .collect();
-    Ok(Transcription { graph, source, target, kinds, layouts, twin })
+    (cands, explicit)
 }
 
 /// Constraints of an edge between two regions of subgraph `g`: C0 and the continuity

@@ -3,7 +3,7 @@
 //! their curve parameters, task-space goals of released point subgraphs.
 
 use super::{Checker, Metric, ViolationKind, SET_TOL};
-use crate::robot::RobotSetup;
+use crate::trajopt::robot_setup::RobotSetup;
 use crate::trajopt::trajectory::{Segment, Trajectory};
 use nalgebra::DVector;
 
@@ -23,7 +23,7 @@ impl Checker<'_> {
     pub(super) fn task_goal_violation(robot: &RobotSetup, gi: usize, x: &DVector<f64>) -> f64 {
         let mut rows = Vec::new();
         for t in robot.tasks.iter().filter(|t| t.subgraph == gi) {
-            t.rows(&robot.scene, x.as_slice(), None, None, &mut rows);
+            t.rows(&*robot.body, x.as_slice(), None, None, &mut rows);
         }
         rows.into_iter().fold(f64::NEG_INFINITY, f64::max)
     }
@@ -40,7 +40,7 @@ impl Checker<'_> {
                 if let Some(d) = robot.clearance(q.as_slice()) {
                     if d.distance < worst {
                         worst = d.distance;
-                        let (a, b) = robot.scene.pair_names(&d);
+                        let (a, b) = d.names;
                         worst_at = (seg.t_start + seg.duration * i as f64 / n as f64, a, b);
                     }
                 }
@@ -101,7 +101,7 @@ impl Checker<'_> {
                 } else {
                     DVector::zeros(q.len())
                 };
-                t.rows(&robot.scene, q.as_slice(), Some(&qd), Some(&qdd), &mut rows);
+                t.rows(&*robot.body, q.as_slice(), Some(&qd), Some(&qdd), &mut rows);
                 let worst = rows.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 self.metric(Metric::TaskSpaceViolation, worst.max(0.0));
                 if worst > TASK_TOL {

@@ -1,13 +1,13 @@
-//! The robot as the planner sees it: the robot in its scene, minimum-distance settings and
+//! The robot of a problem: its body (a [`RobotBody`]), minimum-distance settings and
 //! task-space constraints; implements [`DistanceModel`] for the nonlinear rounding.
 
-use super::collision::{PairDistance, RobotScene};
+use super::robot_body::{Closest, RobotBody};
+use super::rows::{DistanceModel, DistanceSample};
 use super::task::TaskConstraint;
-use crate::nonlinear::{DistanceModel, DistanceSample};
 use nalgebra::DVector;
 use std::sync::Arc;
 
-/// Defaults of [`RobotSetup`].
+/// Default [`RobotSetup::influence_m`] (m).
 pub const DEFAULT_INFLUENCE_M: f64 = 0.1;
 /// Default sampling period of the clearance check (s).
 pub const DEFAULT_CHECK_DT_S: f64 = 1e-3;
@@ -18,7 +18,7 @@ pub const DEFAULT_DENSE_FRACTION: f64 = 0.5;
 #[derive(Debug, Clone)]
 pub struct RobotSetup {
     /// The robot in its static scene.
-    pub scene: Arc<RobotScene>,
+    pub body: Arc<dyn RobotBody>,
     /// Minimum signed distance (m) between checked pairs, enforced at samples in the
     /// nonlinear rounding; `None`: no distance constraints (the regions alone).
     pub min_distance: Option<f64>,
@@ -31,7 +31,7 @@ pub struct RobotSetup {
     pub check_dt_s: f64,
     /// After the SCP, a distance sample is added wherever the clearance checked every
     /// `check_dt_s` is below this fraction of `min_distance` (then the SCP runs again, at
-    /// most 3 rounds). 0.5 by default; 1 asks for `min_distance` between samples too.
+    /// most 3 rounds). 1 asks for `min_distance` between samples too.
     pub dense_fraction: f64,
     /// Task-space constraints.
     pub tasks: Vec<TaskConstraint>,
@@ -40,9 +40,31 @@ pub struct RobotSetup {
     pub released: Vec<usize>,
 }
 
+impl RobotSetup {
+    /// A setup of `body` with no distance rows, no tasks and the default settings.
+    pub fn new(body: Arc<dyn RobotBody>) -> Self {
+        RobotSetup {
+            body,
+            min_distance: None,
+            self_collision: false,
+            influence_m: DEFAULT_INFLUENCE_M,
+            check_dt_s: DEFAULT_CHECK_DT_S,
+            dense_fraction: DEFAULT_DENSE_FRACTION,
+            tasks: Vec::new(),
+            released: Vec::new(),
+        }
+    }
+
+    /// The smallest signed distance at `q` over the checked pairs (self pairs only with
+    /// `self_collision`), exact, with the pair's names.
+    pub fn clearance(&self, q: &[f64]) -> Option<Closest> {
+        self.body.clearance(q, self.self_collision)
+    }
+}
+
 impl PartialEq for RobotSetup {
     fn eq(&self, other: &Self) -> bool {
-        Arc::ptr_eq(&self.scene, &other.scene)
+        Arc::ptr_eq(&self.body, &other.body)
             && self.min_distance == other.min_distance
             && self.self_collision == other.self_collision
             && self.influence_m == other.influence_m
@@ -53,29 +75,9 @@ impl PartialEq for RobotSetup {
     }
 }
 
-impl RobotSetup {
-    /// The smallest signed distance at `q` over the checked pairs (self pairs only with
-    /// `self_collision`), exact, with the pair.
-    pub fn clearance(&self, q: &[f64]) -> Option<PairDistance> {
-        let posed = self.scene.pose_unchecked(q);
-        self.scene.closest_of(&posed, self.checked_pairs())
-    }
-
-    /// The pairs its distance rows cover: robot-scene, and self pairs with `self_collision`.
-    fn checked_pairs(&self) -> impl Iterator<Item = &crate::robot::Pair> {
-        self.scene.pairs.iter().filter(|p| self.self_collision || !p.self_pair)
-    }
-}
-
 impl DistanceModel for RobotSetup {
     fn distances(&self, q: &DVector<f64>, out: &mut Vec<DistanceSample>) {
         let Some(d_min) = self.min_distance else { return };
-        let posed = self.scene.pose_unchecked(q.as_slice());
-        let cutoff = d_min + self.influence_m;
-        for p in self.checked_pairs() {
-            let d = self.scene.pair_distance(&posed, p, cutoff);
-            let gradient = self.scene.gradient(&posed, &d);
-            out.push(DistanceSample { distance: d.distance, gradient });
-        }
+        self.body.distances(q.as_slice(), self.self_collision, d_min + self.influence_m, out);
     }
 }

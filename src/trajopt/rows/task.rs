@@ -1,12 +1,12 @@
 //! Task-space constraints of a robot as rows of the nonlinear rounding: at `s` on one segment,
-//! the rows of a [`TaskConstraint`] evaluated at q = r(s), q̇ = r'(s)/h, q̈ = r''(s)/h²,
+//! the rows of a [`TaskConstraint`](crate::trajopt::task::TaskConstraint) evaluated at q = r(s), q̇ = r'(s)/h, q̈ = r''(s)/h²,
 //! linearized by central differences in the segment's variables (the rows are cheap: one
 //! forward kinematics each).
 
-use super::layout::Layout;
 use crate::bezier::BezierCurve;
 use crate::nonlinear::{LinearizedRow, RowKind};
-use crate::robot::RobotSetup;
+use crate::trajopt::layout::Layout;
+use crate::trajopt::robot_setup::RobotSetup;
 use nalgebra::{DMatrix, DVector};
 
 /// Step of the central differences (in control-point units, rad or m; relative for h).
@@ -46,9 +46,9 @@ impl TaskTerm {
             let qd = curve.derivative(1).eval(self.s) / h;
             let qdd =
                 if l.order >= 2 { curve.derivative(2).eval(self.s) / (h * h) } else { DVector::zeros(l.n) };
-            t.rows(&robot.scene, q.as_slice(), Some(&qd), Some(&qdd), out);
+            t.rows(&*robot.body, q.as_slice(), Some(&qd), Some(&qdd), out);
         } else {
-            t.rows(&robot.scene, q.as_slice(), None, None, out);
+            t.rows(&*robot.body, q.as_slice(), None, None, out);
         }
     }
 

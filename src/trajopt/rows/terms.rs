@@ -11,8 +11,8 @@
 //! `h_ref` and σ are fixed between rescalings, so merit values stay comparable.
 
 use super::distance::{DistanceModel, DistanceSample};
-use super::scp::{LinearizedRow, RowKind};
 use crate::bezier::binomial;
+use crate::nonlinear::{LinearizedRow, RowKind};
 use crate::trajopt::layout::Layout;
 use crate::trajopt::Bounds;
 use nalgebra::DVector;
