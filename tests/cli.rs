@@ -134,8 +134,13 @@ fn check(traj: &Path, problem: &Path) -> Run {
     run([OsStr::new("check"), traj.as_os_str(), OsStr::new("--problem"), problem.as_os_str()])
 }
 
+/// A file of this repository.
+fn repo(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
 fn example_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/problems/2d_gcs.json")
+    repo("examples/problems/2d_gcs.json")
 }
 
 /// The bundled 2-D example problem.
@@ -666,6 +671,66 @@ fn output_in_missing_directory() {
     )
     .assert_code(EXIT_OUTPUT)
     .stderr_has(&["samples.csv"]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Negative numbers in comma-separated lists
+// ---------------------------------------------------------------------------------------------
+
+/// A configuration of the bundled iiwa with negative coordinates, as given and as numbers.
+const NEGATIVE_Q: &str = "-0.5,0.3,0,-1.8,0,1,1.57";
+const NEGATIVE_Q_VALUES: [f64; 7] = [-0.5, 0.3, 0.0, -1.8, 0.0, 1.0, 1.57];
+
+#[test]
+fn robot_check_takes_negative_coordinates() {
+    let urdf = repo("urdf/iiwa14.urdf");
+    let robot_check = [OsStr::new("robot"), OsStr::new("check"), OsStr::new("--urdf"), urdf.as_os_str()];
+    let joined = format!("--q={NEGATIVE_Q}");
+    let runs = [
+        // `--q -0.5,…`: the list is one argument, even when it starts with a minus sign.
+        run(robot_check.into_iter().chain([OsStr::new("--q"), OsStr::new(NEGATIVE_Q)])),
+        // `--q=-0.5,…`.
+        run(robot_check.into_iter().chain([OsStr::new(&joined)])),
+        // `--q` first: the list takes exactly one argument, so `--urdf` is still an option.
+        run([OsStr::new("robot"), OsStr::new("check"), OsStr::new("--q"), OsStr::new(NEGATIVE_Q)]
+            .into_iter()
+            .chain([OsStr::new("--urdf"), urdf.as_os_str()])),
+    ];
+    for r in &runs {
+        r.assert_code(EXIT_OK).stderr_empty();
+        let v: Value = serde_json::from_str(&r.stdout).expect("robot check prints JSON");
+        assert_eq!(point(&v["q"]), NEGATIVE_Q_VALUES, "{}", v["q"]);
+        assert_eq!(v["robot"], "iiwa14", "{}", v["robot"]);
+        assert!(v["link_poses"].as_object().is_some_and(|l| !l.is_empty()), "no link poses");
+    }
+    assert_eq!(runs[0].stdout, runs[1].stdout, "`--q X` and `--q=X` differ");
+    assert_eq!(runs[0].stdout, runs[2].stdout, "the position of `--q` matters");
+    // A negative list of the wrong length reaches the model's own check.
+    run(robot_check.into_iter().chain([OsStr::new("--q"), OsStr::new("-0.5,0.3")]))
+        .assert_code(EXIT_BAD_INPUT)
+        .stderr_has(&["2 values given", "7 coordinates"]);
+}
+
+#[test]
+fn regions_show_takes_negative_coordinates() {
+    let s = Scratch::new("regions_show_negative");
+    let (regions, svg) = (repo("config/iiwa_regions.json"), s.path("slice.svg"));
+    let show = [OsStr::new("regions"), OsStr::new("show"), regions.as_os_str(), OsStr::new("--svg")];
+    let joined = format!("--at={NEGATIVE_Q}");
+    for at in [vec![OsStr::new("--at"), OsStr::new(NEGATIVE_Q)], vec![OsStr::new(&joined)]] {
+        let _ = std::fs::remove_file(&svg);
+        run(show.into_iter().chain([svg.as_os_str()]).chain(at)).assert_code(EXIT_OK);
+        let text = std::fs::read_to_string(&svg).expect("the SVG was written");
+        assert!(text.trim_end().ends_with("</svg>"), "SVG not closed");
+    }
+    // The values are parsed and then counted: 2 for 7 coordinates is an error about `--at`.
+    run(show.into_iter().chain([svg.as_os_str(), OsStr::new("--at"), OsStr::new("-0.5,0.3")]))
+        .assert_code(EXIT_BAD_INPUT)
+        .stderr_has(&["--at", "2 values for 7 coordinates"]);
+    // `--dims` takes indices: a negative one is an invalid value of `--dims`, not an unknown option.
+    run(show.into_iter().chain([svg.as_os_str(), OsStr::new("--dims"), OsStr::new("-1,0")]))
+        .assert_code(EXIT_BAD_INPUT)
+        .stderr_has(&["--dims", "-1"]);
 }
 
 // ---------------------------------------------------------------------------------------------

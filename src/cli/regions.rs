@@ -64,10 +64,16 @@ pub struct ShowArgs {
     #[arg(long)]
     pub svg: PathBuf,
     /// The two coordinates of the slice.
-    #[arg(long, value_delimiter = ',', default_value = "0,1")]
+    #[arg(
+        long,
+        value_name = "I,J",
+        allow_hyphen_values = true,
+        value_delimiter = ',',
+        default_value = "0,1"
+    )]
     pub dims: Vec<usize>,
     /// The other coordinates of the slice (default: the first region's seed or centre).
-    #[arg(long, allow_negative_numbers = true, value_delimiter = ',')]
+    #[arg(long, value_name = "Q1,Q2,…", allow_hyphen_values = true, value_delimiter = ',')]
     pub at: Vec<f64>,
     /// The robot (optional): draws the colliding configurations of the slice in gray.
     #[command(flatten)]

@@ -50,8 +50,9 @@ pub struct ModelArgs {
 pub struct CheckArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// The configuration: one value per coordinate (rad or m), comma- or space-separated.
-    #[arg(long, allow_negative_numbers = true, num_args = 1.., value_delimiter = ',')]
+    /// The configuration: one value per coordinate (rad or m), comma-separated; values may
+    /// be negative (`--q -0.5,0.3,…` or `--q=-0.5,0.3,…`).
+    #[arg(long, value_name = "Q1,Q2,…", allow_hyphen_values = true, value_delimiter = ',')]
     pub q: Vec<f64>,
 }
 
