@@ -17,6 +17,9 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Solve a problem file (format 1, JSON or YAML) and write the trajectory.
+    ///
+    /// On success one summary line goes to stderr: status, cost, duration, solve time and the
+    /// checker's verdict.
     Plan {
         /// The problem file.
         problem: PathBuf,

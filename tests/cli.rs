@@ -1,6 +1,7 @@
 //! End-to-end tests of the `gcs-planner` binary: exit codes, the one-line error on stderr, the
-//! files written by `plan` (trajectory, SVG, CSV), `check`, and `--strict`
-//! (`shared/design/problem-format.md`, "Exit codes and errors").
+//! files written by `plan` (trajectory, SVG, CSV) and its summary line on success, `check`,
+//! `--strict` (`shared/design/problem-format.md`, "Exit codes and errors"), and negative
+//! numbers in comma-separated option values.
 //!
 //! Every test runs the real binary on files in its own scratch directory under the system
 //! temp dir. Parser-level error messages are covered in detail by `problem_file_errors.rs`;
@@ -101,6 +102,68 @@ impl Run {
         assert!(self.stderr.is_empty(), "unexpected stderr: {}", self.stderr);
         self
     }
+
+    /// Asserts that stderr is `plan`'s summary line of the trajectory file `traj` and nothing
+    /// else: solved, and no warning.
+    fn stderr_is_summary_of(&self, traj: &Value) -> &Self {
+        assert_summary_line(self.stderr_line(), traj);
+        self
+    }
+
+    /// Asserts that stderr is `plan`'s summary line of `traj` followed by one `warning:` line
+    /// holding `pieces`.
+    fn stderr_summary_then_warning(&self, traj: &Value, pieces: &[&str]) -> &Self {
+        let lines: Vec<&str> = self.stderr.lines().collect();
+        assert_eq!(lines.len(), 2, "expected a summary and a warning line:\n{}", self.stderr);
+        assert_summary_line(lines[0], traj);
+        let warning = lines[1];
+        assert!(warning.starts_with("warning:"), "stderr: {}", self.stderr);
+        for p in pieces {
+            assert!(warning.contains(p), "warning `{warning}` lacks `{p}`");
+        }
+        self
+    }
+}
+
+/// Checks `plan`'s summary line (`solved: cost C, duration D s, solve T s, VERDICT`) against
+/// the trajectory file it describes: the status, the cost to 4 decimals, the duration to 2 and
+/// the solve time (`timing_s.total`) to 3, and the checker's verdict.
+fn assert_summary_line(line: &str, traj: &Value) {
+    let (status, rest) = line.split_once(": ").unwrap_or_else(|| panic!("no status in `{line}`"));
+    assert_eq!(Some(status), traj["status"].as_str(), "status in `{line}`");
+    let fields: Vec<&str> = rest.split(", ").collect();
+    assert_eq!(fields.len(), 4, "fields of `{line}`");
+    let value = |field: &str, key: &str, unit: &str| -> (f64, usize) {
+        let text = field
+            .strip_prefix(key)
+            .and_then(|f| f.strip_suffix(unit))
+            .unwrap_or_else(|| panic!("`{field}` is not `{key}…{unit}` in `{line}`"));
+        let digits = text.split_once('.').map_or(0, |(_, d)| d.len());
+        (text.parse().unwrap_or_else(|_| panic!("`{text}` is not a number in `{line}`")), digits)
+    };
+    let close = |(printed, digits): (f64, usize), expected: f64, what: &str| {
+        let half_unit = 0.5 * 10f64.powi(-(digits as i32));
+        assert!(
+            (printed - expected).abs() <= half_unit * (1.0 + 1e-9),
+            "{what}: `{line}` vs {expected} in the trajectory file"
+        );
+    };
+    let cost = value(fields[0], "cost ", "");
+    assert_eq!(cost.1, 4, "cost digits in `{line}`");
+    close(cost, num(&traj["cost"], "cost"), "cost");
+    let duration = value(fields[1], "duration ", " s");
+    assert_eq!(duration.1, 2, "duration digits in `{line}`");
+    close(duration, num(&traj["duration"], "duration"), "duration");
+    let solve = value(fields[2], "solve ", " s");
+    assert_eq!(solve.1, 3, "solve-time digits in `{line}`");
+    close(solve, num(&traj["timing_s"]["total"], "timing_s.total"), "solve time");
+    let verdict = if traj["check"]["passed"] == true {
+        "check passed".to_string()
+    } else {
+        let n = traj["check"]["violations"].as_array().expect("violations").len();
+        format!("check FAILED ({n} violation{})", if n == 1 { "" } else { "s" })
+    };
+    assert_eq!(fields[3], verdict, "verdict in `{line}`");
 }
 
 /// Runs the binary with `args` (tracing left at its default level).
@@ -239,7 +302,7 @@ fn without_timing(mut v: Value) -> Value {
 fn example_solves_with_svg_and_samples() {
     let s = Scratch::new("example_solves");
     let (out, svg, csv) = (s.path("traj.json"), s.path("scene.svg"), s.path("samples.csv"));
-    plan(
+    let r = plan(
         &example_path(),
         &out,
         &[
@@ -250,11 +313,11 @@ fn example_solves_with_svg_and_samples() {
             OsStr::new("--csv"),
             csv.as_os_str(),
         ],
-    )
-    .assert_code(EXIT_OK)
-    .stderr_empty();
+    );
+    r.assert_code(EXIT_OK);
 
     let traj = read_json(&out);
+    r.stderr_is_summary_of(&traj);
     assert_solved_trajectory(&traj, 2, 6);
     let cost = num(&traj["cost"], "cost");
     assert!(cost <= EXAMPLE_COST * 1.005, "cost {cost} is more than 0.5 % above {EXAMPLE_COST}");
@@ -315,9 +378,31 @@ fn example_is_deterministic() {
 #[test]
 fn plan_without_out_prints_the_trajectory() {
     let r = run([OsStr::new("plan"), example_path().as_os_str()]);
-    r.assert_code(EXIT_OK).stderr_empty();
+    r.assert_code(EXIT_OK);
     let traj: Value = serde_json::from_str(&r.stdout).expect("stdout is the trajectory JSON");
     assert_solved_trajectory(&traj, 2, 6);
+    // The summary goes to stderr, so stdout stays the trajectory alone.
+    r.stderr_is_summary_of(&traj);
+}
+
+#[test]
+fn plan_prints_one_summary_line_on_success() {
+    let s = Scratch::new("summary_line");
+    let out = s.path("traj.json");
+    let r = plan(&example_path(), &out, &[]);
+    r.assert_code(EXIT_OK);
+    assert!(r.stdout.is_empty(), "stdout with --out: {}", r.stdout);
+    let traj = read_json(&out);
+    assert_solved_trajectory(&traj, 2, 6);
+    let line = r.stderr_line();
+    assert!(line.starts_with("solved: cost "), "summary: {line}");
+    assert!(line.ends_with(", check passed"), "summary: {line}");
+    let cost = format!("cost {:.4}, ", num(&traj["cost"], "cost"));
+    assert!(line.contains(&cost), "summary `{line}` lacks `{cost}`");
+    let duration = format!("duration {:.2} s, ", num(&traj["duration"], "duration"));
+    assert!(line.contains(&duration), "summary `{line}` lacks `{duration}`");
+    assert!(line.contains(" s, solve "), "summary: {line}");
+    r.stderr_is_summary_of(&traj);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -368,8 +453,10 @@ fn yaml_problem_solves() {
     for name in ["two.yaml", "two.yml", "two.problem"] {
         let p = s.write(name, TWO_BOXES_YAML);
         let out = s.path(&format!("{name}.traj.json"));
-        plan(&p, &out, &[]).assert_code(EXIT_OK).stderr_empty();
+        let r = plan(&p, &out, &[]);
+        r.assert_code(EXIT_OK);
         let traj = read_json(&out);
+        r.stderr_is_summary_of(&traj);
         assert_solved_trajectory(&traj, 2, 3);
         assert_eq!(traj["path"], json!([["free", 0], ["free", 1]]), "{name}");
         let (a, b) = endpoints(&traj);
@@ -859,9 +946,9 @@ fn strict_turns_a_checker_rejection_into_exit_4() {
     let out = s.path("traj.json");
 
     let r = plan(&p, &out, &[]);
-    r.assert_code(EXIT_OK).stderr_has(&["derivative2", "exceeds its bound"]);
-    assert!(r.stderr_line().starts_with("warning:"), "stderr: {}", r.stderr);
+    r.assert_code(EXIT_OK);
     let traj = read_json(&out);
+    r.stderr_summary_then_warning(&traj, &["derivative2", "exceeds its bound"]);
     assert_eq!(traj["status"], "solved");
     assert_eq!(traj["check"]["passed"], false, "{}", traj["check"]);
     let excess = num(&traj["check"]["metrics"]["derivative2_bound_excess_rel"], "excess");
@@ -872,14 +959,17 @@ fn strict_turns_a_checker_rejection_into_exit_4() {
 
     std::fs::remove_file(&out).unwrap();
     let r = plan(&p, &out, &[OsStr::new("--strict")]);
-    r.assert_code(EXIT_CHECK_FAILED).stderr_has(&["derivative2"]);
-    assert!(r.stderr_line().starts_with("warning:"), "stderr: {}", r.stderr);
-    assert_eq!(read_json(&out)["check"]["passed"], false, "the trajectory is still written");
+    r.assert_code(EXIT_CHECK_FAILED);
+    let traj = read_json(&out);
+    r.stderr_summary_then_warning(&traj, &["derivative2"]);
+    assert_eq!(traj["check"]["passed"], false, "the trajectory is still written");
 
     // Control: h0 = 1 s is conservative here (the segment is longer than 1 s), so --strict passes.
     let p = s.write_json("tight.json", &acceleration_problem(1.0));
-    plan(&p, &out, &[OsStr::new("--strict")]).assert_code(EXIT_OK).stderr_empty();
+    let r = plan(&p, &out, &[OsStr::new("--strict")]);
+    r.assert_code(EXIT_OK);
     let traj = read_json(&out);
+    r.stderr_is_summary_of(&traj);
     assert_solved_trajectory(&traj, 2, 5);
     let h = num(&traj["duration"], "duration");
     assert!(h >= 2.0 * 0.8f64.sqrt() - 1e-6, "duration {h} is below the rest-to-rest minimum");

@@ -1,7 +1,7 @@
 //! `gcs-planner plan`.
 
 use gcs_planner::io::{read_problem_file, write_samples_csv, write_trajectory_json};
-use gcs_planner::trajopt::{plan, PlanStatus, PlannerSettings};
+use gcs_planner::trajopt::{plan, PlanResult, PlanStatus, PlannerSettings};
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
@@ -90,6 +90,7 @@ pub fn run(a: &PlanArgs) -> u8 {
             return EXIT_OUTPUT;
         }
     }
+    eprintln!("{}", summary_line(&result));
     if let Some(check) = &result.check {
         if !check.passed {
             eprintln!("warning: the independent checker rejected the trajectory: {}", check.summary());
@@ -99,4 +100,27 @@ pub fn run(a: &PlanArgs) -> u8 {
         }
     }
     EXIT_OK
+}
+
+/// The line `plan` prints to stderr for a solved problem, e.g.
+/// `solved: cost 24.2959, duration 12.60 s, solve 0.093 s, check passed`. A rejected
+/// trajectory ends in `check FAILED (N violations)`; the reasons follow on a `warning:` line.
+fn summary_line(result: &PlanResult) -> String {
+    let number =
+        |x: Option<f64>, digits: usize| x.map_or_else(|| "-".to_string(), |v| format!("{v:.digits$}"));
+    let verdict = match &result.check {
+        Some(c) if c.passed => "check passed".to_string(),
+        Some(c) => {
+            let n = c.violations.len();
+            format!("check FAILED ({n} violation{})", if n == 1 { "" } else { "s" })
+        }
+        None => "not checked".to_string(),
+    };
+    format!(
+        "{}: cost {}, duration {} s, solve {:.3} s, {verdict}",
+        result.status,
+        number(result.cost, 4),
+        number(result.trajectory.as_ref().map(|t| t.duration()), 2),
+        result.timing.total,
+    )
 }
