@@ -8,7 +8,9 @@ The layers, lowest first, are the ones `src/lib.rs` lists between the lines `Lay
 first:` and the first empty doc line: one line per layer, `//! N. a, b: …`. A module may import
 from layers below its own and from itself, never from its own layer's other modules or above.
 An import is any `crate::m`, `super::…` reaching the crate root, or `gcs_planner::m` path in code
-(comments are ignored); `src/main.rs` and `src/cli/` belong to the module `cli`.
+(comments are ignored); `src/main.rs` and `src/cli/` belong to the module `cli`. Test code is
+not part of the layering and is skipped: files named `tests.rs` or `*_tests.rs`, and a file's
+trailing `#[cfg(test)] mod tests { … }`.
 
 One more rule: `trajopt` reaches the robot model only through its adapter module, so that the
 rest of `trajopt` sees a robot only through the `RobotBody` trait.
@@ -64,9 +66,15 @@ def module_of(src: pathlib.Path, f: pathlib.Path) -> str | None:
     return rel.parts[0]
 
 
+def without_tests(text: str) -> str:
+    """The text before a trailing `#[cfg(test)]` `mod tests {` block."""
+    m = re.search(r"^#\[cfg\(test\)\]\s*\n\s*mod tests \{", text, re.M)
+    return text[: m.start()] if m else text
+
+
 def imports_of(text: str) -> set[str]:
     found = set()
-    for group, single in PATH.findall(strip_comments(text)):
+    for group, single in PATH.findall(strip_comments(without_tests(text))):
         if single:
             found.add(single)
         else:
@@ -100,7 +108,7 @@ def main() -> int:
     uses: dict[str, dict[str, set[str]]] = {}
     for f in sorted(src.rglob("*.rs")):
         module = module_of(src, f)
-        if module is None:
+        if module is None or f.name == "tests.rs" or f.name.endswith("_tests.rs"):
             continue
         for target in imports_of(f.read_text()) - {module}:
             uses.setdefault(module, {}).setdefault(target, set()).add(str(f.relative_to(src)))

@@ -32,15 +32,15 @@ fn copy_dir(from: &Path, to: &Path) {
     }
 }
 
-/// A copy of `src/` with `line` appended to `file`.
+/// A copy of `src/` with `line` put at the top of `file` (above any test module, which the
+/// check skips).
 fn planted(name: &str, file: &str, line: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gcs_layers_{name}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     copy_dir(&repo().join("src"), &dir);
     let path = dir.join(file);
-    let mut text = std::fs::read_to_string(&path).unwrap();
-    text.push_str(line);
-    std::fs::write(&path, text).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, format!("{line}\n{text}")).unwrap();
     dir
 }
 
@@ -67,6 +67,19 @@ fn a_robot_import_outside_the_adapter_is_found() {
     let dir = planted("adapter", "trajopt/check.rs", "\nuse crate::robot::RobotScene;\n");
     let (ok, err) = check(&dir);
     assert!(!ok && err.contains("trajopt -> robot outside trajopt/robot_adapter.rs"), "{err}");
+}
+
+#[test]
+fn an_import_in_test_code_is_not_one() {
+    let dir = planted("test_code", "nonlinear/scp.rs", "");
+    let path = dir.join("nonlinear/scp.rs");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let at = text.find("#[cfg(test)]\nmod tests {").expect("scp.rs has a test module");
+    let (head, tail) = text.split_at(at);
+    let tail = tail.replacen("mod tests {", "mod tests {\n    use crate::trajopt::Problem;", 1);
+    std::fs::write(&path, format!("{head}{tail}")).unwrap();
+    let (ok, err) = check(&dir);
+    assert!(ok, "{err}");
 }
 
 #[test]

@@ -244,27 +244,3 @@ fn neither_speculation_nor_the_thread_count_changes_the_refinement() {
         }
     }
 }
-
-#[test]
-fn the_tail_proximal_term_shortens_the_refinement_at_the_same_cost() {
-    // On 2d_ngcs the winner's objective settles after 8 convex solves; the ℓ1 models alone
-    // then shrink the continuity violation by ~18 % per solve, with the proximal term faster.
-    let Some(problem) = shared("2d_ngcs.json") else { return };
-    let on = plan(&problem, &PlannerSettings::default());
-    let mut s = PlannerSettings::default();
-    s.nonlinear.scp.tail_proximal = 0.0;
-    if let Some(t) = s.nonlinear.tighten.as_mut() {
-        t.tail_proximal = 0.0;
-    }
-    let off = plan(&problem, &s);
-    assert_eq!(on.status, PlanStatus::Solved, "{:?}", on.error);
-    assert_eq!(off.status, PlanStatus::Solved, "{:?}", off.error);
-    let (a, b) = (on.cost.expect("cost"), off.cost.expect("cost"));
-    assert!((a - b).abs() <= 1e-6 * b, "{a} vs {b}");
-    assert!(
-        on.stats.scp_iterations < off.stats.scp_iterations,
-        "{} vs {}",
-        on.stats.scp_iterations,
-        off.stats.scp_iterations
-    );
-}

@@ -3,7 +3,8 @@
 //! tolerances.
 //!
 //! A candidate that cannot win is abandoned once it is nearly feasible with an objective
-//! clearly above the best of the *lead* candidates: the [`LEADS`] cheapest by convex cost,
+//! clearly above the best of the *lead* candidates: the few cheapest by convex cost
+//! ([`RefineSettings::leads`]),
 //! and the path guessed from the regions' centers when the rounding drew it (its refinement
 //! may be under way on a spare core since the relaxation started). Leads are never
 //! abandoned and the others compare with the leads only, waiting for them when they need
@@ -17,9 +18,6 @@ use crate::gcs::VertexId;
 use std::collections::BTreeSet;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex, OnceLock};
-
-/// Lead candidates by convex cost (the cheapest first), besides the guessed path.
-pub const LEADS: usize = 2;
 
 /// Threads refining candidates at most (a candidate waiting for the leads keeps its thread;
 /// more candidates than this wait in the queue).
@@ -93,14 +91,14 @@ pub fn refine_all(
         rest.retain(|&i| i != g);
         first.push(g);
     }
-    let mut leads: Vec<usize> = first.iter().take(LEADS).copied().collect();
+    let mut leads: Vec<usize> = first.iter().take(settings.leads).copied().collect();
     leads.extend(guess.filter(|g| !leads.contains(g)));
     let started = lead.and_then(|l| Some((l.index, l.started?)));
     let tighten = |i: usize, prev: &Refined| tighten_one(&ctx, paths[i].0, prev, settings, start);
     let (mut out, early) = run(paths.len(), &first, &leads, started, &refine, Some(&tighten));
     // None of the first tier feasible: refine the rest too.
     if !out.iter().flatten().any(|r| r.feasible) {
-        let leads: Vec<usize> = rest.iter().take(LEADS).copied().collect();
+        let leads: Vec<usize> = rest.iter().take(settings.leads).copied().collect();
         for (i, r) in run(paths.len(), &rest, &leads, None, &refine, None).0.into_iter().enumerate() {
             if r.is_some() {
                 out[i] = r;

@@ -16,7 +16,7 @@ pub use result::{
     Timing,
 };
 pub use trajectory::{Segment, Trajectory};
-pub mod candidates;
+mod candidates;
 mod chord;
 pub mod constraints;
 pub mod costs;
@@ -24,20 +24,22 @@ pub mod decompose;
 pub mod goals;
 pub mod layout;
 mod prefetch;
-pub mod refine;
+mod refine;
 mod restrictions;
 pub mod robot_adapter;
 pub mod robot_body;
 pub mod robot_setup;
 pub mod rows;
+pub mod settings;
 pub mod solve;
 mod speculate;
-pub mod stages;
+mod stages;
 pub mod task;
 pub mod transcribe;
 pub mod wraparound;
 
 pub use robot_body::{Closest, CoordinateInfo, Frame, FrameMotion, RobotBody};
 pub use robot_setup::RobotSetup;
-pub use solve::{plan, PlannerSettings};
+pub use settings::{PlannerSettings, SettingsError};
+pub use solve::plan;
 pub use task::TaskConstraint;

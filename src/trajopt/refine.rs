@@ -25,9 +25,9 @@ use crate::nonlinear::{
     solve_scp_with, LinearizedRow, NonlinearProgram, RowKind, ScpResult, ScpSettings, ScpStatus,
 };
 
-/// H-polytope regions with at least this many faces have their rows added lazily (the 7-D
-/// IRIS regions of the iiwa benchmark have 42-113; 2-D polygons and boxes are always whole).
-pub const LAZY_REGION_FACES: usize = 16;
+/// H-polytope regions with at least this many faces have their rows added lazily
+/// ([`LARGE_REGION_FACES`]).
+pub use super::transcribe::LARGE_REGION_FACES as LAZY_REGION_FACES;
 
 /// Distance samples per segment when the problem gives no `sample_step`.
 pub const DEFAULT_DISTANCE_SAMPLES: usize = 16;
@@ -262,11 +262,6 @@ impl<'m> PathProgram<'m> {
         self.distance.extend(samples.iter().map(|&(l, s)| DistanceTerm::new(l, s)));
     }
 
-    /// Number of nonconvex terms: (bounds, continuity, distance samples).
-    pub fn term_counts(&self) -> (usize, usize, usize) {
-        (self.bounds.len(), self.continuity.len(), self.distance.len())
-    }
-
     /// Stretches every duration of `x` by one factor α ≥ 1, the smallest that satisfies
     /// every derivative bound (q⁽ᴺ⁾ scales by α⁻ᴺ; zero derivatives, positions and the
     /// relative size of continuity gaps are unchanged), capped by the duration bounds.
@@ -384,50 +379,42 @@ impl NonlinearProgram for PathProgram<'_> {
     }
 }
 
-/// Settings of the nonlinear refinement: every candidate is refined with `scp` (loose
+/// The heuristics of the nonlinear refinement: every candidate is refined with `scp` (loose
 /// tolerances, to rank the candidates), then the best one again from its result with
-/// `tighten` (tight tolerances, for the final digits).
+/// `tighten` (tight tolerances, for the final digits). Only the two tolerances come from
+/// [`PlannerSettings`](super::PlannerSettings); the rest are fixed choices.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RefineSettings {
-    /// The SCP solver for every candidate (default: [`ScpSettings`] with violation and
-    /// improvement tolerances 1e-4 and 25 iterations: the polish step makes the result
-    /// exact, the best candidate is tightened afterwards; on the benchmarks 25 instead of
-    /// 80 iterations changed no cost by more than 3e-4 relative and halved the time; a tail
-    /// proximal weight of 0.1: `2d_ngcs` 43 → 32 convex solves, the other benchmarks' counts
-    /// within ±1 and their costs within 3e-5 relative; the tightening inherits it).
+    /// The SCP of every candidate: violation and improvement tolerances 1e-4 and at most 25
+    /// iterations, because the polish step makes the result exact and the best candidate is
+    /// tightened afterwards; a tail proximal weight of 0.1 steadies the last iterations.
     pub scp: ScpSettings,
-    /// SCP on the best candidate (default: violation and improvement tolerances 1e-6, 120
-    /// iterations; None: skip).
+    /// The SCP of the best candidate: tolerances 1e-6 and at most 120 iterations, enough to
+    /// settle the last digits from a nearly converged start (None: skip).
     pub tighten: Option<ScpSettings>,
-    /// Largest accepted violation of a bound or distance row, in its scaled units (default
-    /// 1e-6, the checker's bound tolerance).
+    /// Largest accepted violation of a bound or distance row, in its scaled units.
     pub violation_tol: f64,
-    /// Largest accepted continuity row (a C^k jump relative to `max(1, |q⁽ᴺ⁾|)`, the
-    /// checker's measure; default 5e-5, half the checker's 1e-4). Only reached when the
-    /// polish at fixed durations fails; polished results are continuous to solver precision.
+    /// Largest accepted continuity row (a C^k jump relative to `max(1, |q⁽ᴺ⁾|)`, the checker's
+    /// measure). Only reached when the polish at fixed durations fails; polished results are
+    /// continuous to solver precision.
     pub continuity_tol: f64,
     /// Wall-clock budget, seconds (default: none).
     pub time_limit_s: f64,
-    /// Only candidates whose convex-restriction cost is at most this times the best one's
-    /// are refined, and the guessed path (default 1.25; `f64::INFINITY` refines all, as Drake
-    /// does); the others only if none of those is feasible. On the benchmarks the convex costs
-    /// of the rounded paths spread by 10-180 % and the best refined path came from a convex
-    /// cost at most 17 % above the best (uav_ngcs), or was the guessed path (uav_minsnap, 65 %).
+    /// Only candidates whose convex-restriction cost is at most this times the best one's are
+    /// refined, and the guessed path (1.25); the others only if none of those is feasible.
+    /// The winner's convex cost is rarely far above the best one's, and each refinement costs
+    /// far more than a restriction.
     pub candidate_cost_ratio: f64,
+    /// The candidates refined first and never abandoned: this many cheapest by convex cost
+    /// (2), and the guessed path; the likely winners.
+    pub leads: usize,
     /// A candidate's SCP stops once it is nearly feasible (violation ≤ `abandon_violation`)
-    /// with an objective more than this fraction above the best lead candidate (see
-    /// [`candidates`](super::candidates); default 0.02; infinity: never): the guessed path and
-    /// the cheapest by convex cost, likely winners. A heuristic, not a bound: while the
-    /// objective still falls from the slower convex warm start, a nearly feasible iterate can
-    /// cost more than the point it leads to (measured on the leads, which are never abandoned:
-    /// 53 % above their end at violation 0.12 on `2d_multi`, 10 % at 0.04 on `2d_ngcs`, 7 % at
-    /// 0.0013), so a winner that is not a lead could be lost (on the 2-D and UAV benchmarks
-    /// every winner is a lead).
+    /// with an objective more than this fraction above the best lead (0.02). A heuristic, not a
+    /// bound: a nearly feasible iterate can still fall in cost, so a winner that is not a lead
+    /// could be lost; the leads are never abandoned for this reason.
     pub abandon_margin: f64,
-    /// Largest (scaled) violation at which a candidate may be abandoned (default 0.1: on
-    /// `2d_ngcs` the losing candidates hover at 0.02-0.08 with objectives 6-15 % above the best
-    /// for 10 iterations; 0.1 instead of 0.01 halved its time, 0.26 → 0.13 s, and cut
-    /// `2d_multi` 0.106 → 0.074 s with every benchmark's cost unchanged).
+    /// Largest scaled violation at which a candidate may be abandoned (0.1): losing candidates
+    /// hover below it for many iterations without catching up.
     pub abandon_violation: f64,
 }
 
@@ -451,6 +438,7 @@ impl Default for RefineSettings {
             continuity_tol: 5e-5,
             time_limit_s: f64::INFINITY,
             candidate_cost_ratio: 1.25,
+            leads: 2,
             abandon_margin: 0.02,
             abandon_violation: 0.1,
         }

@@ -7,6 +7,7 @@ use super::prefetch::Prefetch;
 use super::problem::{Problem, RelaxationKind};
 use super::refine::RefineSettings;
 use super::result::{GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
+use super::settings::PlannerSettings;
 use super::speculate::Speculation;
 use super::stages::{self, Context};
 use super::trajectory::{Segment, Trajectory};
@@ -21,60 +22,60 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-/// Settings of the convex pipeline.
+/// The planner's fixed choices, one per stage. They are not settings: [`PlannerSettings`]
+/// sets the few values a user tunes, and `plan` builds these from them.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PlannerSettings {
+pub(crate) struct Tuning {
     /// The transcription into a graph.
     pub transcription: TranscriptionSettings,
     /// The relaxation.
     pub relaxation: RelaxationSettings,
-    /// The restrictions of rounded paths, and of the paths that warm-start the nonlinear
-    /// refinement (default: [`ConicSettings::default`] without iterative refinement, 30 %
-    /// faster on the convex benchmarks with the same costs; tolerances 1e-6 would save another
-    /// 10 %, but leave the optimum's flat directions unsettled: a straight `2d_gcs` segment
-    /// then bows by 1.1e-4 m instead of 5e-5). For nonlinear problems the restrictions took
-    /// half as long without refinement (`2d_ngcs`: 19-28 → 10-15 ms for four), CPU −7 % on
-    /// `2d_ngcs`, `2d_multi` and `uav_ngcs`, and every NGCS benchmark's cost the same or
-    /// lower (the refinement's SCP with inexact early models; interleaved medians).
+    /// The restrictions of rounded paths and of the paths that warm-start the nonlinear
+    /// refinement: without iterative refinement (the restrictions are re-solved or refined
+    /// anyway, and a solve that fails without it is repeated with it).
     pub restriction: ConicSettings,
     /// Rounding; `max_rounded_paths`, `max_rounding_trials` and `seed` are taken from the problem.
     pub rounding: RoundingSettings,
     /// The nonlinear refinement of rounded paths (when the problem asks for it).
     pub nonlinear: RefineSettings,
-    /// Solve the restriction of a path guessed from the regions' centers beside the
-    /// relaxation, when there is more than one thread, and for nonlinear problems refine it
-    /// there too; reused if the rounding draws that path (default true; results are the same
-    /// either way).
+    /// See [`PlannerSettings::speculate`].
     pub speculate: bool,
-    /// Convex plans: skip the rounded paths whose chord bound (a lower bound on their
-    /// restriction cost, `trajopt/chord.rs`) is above the guessed path's restriction cost,
-    /// which then joins the candidates; they cannot win (default true; the result is never
-    /// worse, the pruned candidates are listed as such).
+    /// See [`PlannerSettings::prune`].
     pub prune: bool,
-    /// Tolerances of the relaxation of nonlinear problems (default 1e-3). Its flows only
-    /// rank the candidates, and with the surrogates its value bounds no refined cost; every
-    /// NGCS benchmark rounds to the same paths as at 1e-5, `uav_ngcs` 15 % faster.
+    /// Tolerances of the relaxation of nonlinear problems: its flows only rank the
+    /// candidates, and with the surrogates its value bounds no refined cost, so 1e-3 suffices.
     pub nonlinear_relaxation_tol: f64,
-    /// [`RelaxationSettings::copy_rows_max`] for nonlinear problems with the fast relaxation
-    /// (default 0: no set rows on the edge copies). Every NGCS benchmark rounds to the same
-    /// paths and costs as with 32; the relaxation takes 8 instead of 18 interior-point
-    /// iterations on `2d_ngcs`, `uav_ngcs` 38 % and `uav_minsnap` 19 % less time.
+    /// [`RelaxationSettings::copy_rows_max`] for nonlinear problems with the fast relaxation:
+    /// 0, no set rows on the edge copies (the flows rank the same candidates without them).
     pub nonlinear_copy_rows_max: usize,
 }
 
-impl Default for PlannerSettings {
-    fn default() -> Self {
-        Self {
+impl Tuning {
+    /// The choices for `settings` and a relaxation of kind `kind`.
+    fn new(settings: &PlannerSettings, kind: RelaxationKind) -> Self {
+        let nonlinear = RefineSettings {
+            violation_tol: settings.violation_tol,
+            continuity_tol: settings.continuity_tol,
+            ..RefineSettings::default()
+        };
+        let mut t = Self {
             transcription: TranscriptionSettings::default(),
             relaxation: RelaxationSettings::default(),
             restriction: ConicSettings { refinement_max_iter: 0, ..ConicSettings::default() },
             rounding: RoundingSettings::default(),
-            nonlinear: RefineSettings::default(),
-            speculate: true,
-            prune: true,
+            nonlinear,
+            speculate: settings.speculate,
+            prune: settings.prune,
             nonlinear_relaxation_tol: 1e-3,
             nonlinear_copy_rows_max: 0,
+        };
+        if kind == RelaxationKind::Tight {
+            t.relaxation.formulation = Formulation::EdgeCopies;
+            t.relaxation.copy_rows_max = usize::MAX;
+            t.nonlinear_copy_rows_max = usize::MAX;
+            t.transcription.interior_rows_min_faces = usize::MAX;
         }
+        t
     }
 }
 
@@ -102,21 +103,28 @@ pub fn trajectory_of(t: &Transcription, r: &Restriction) -> Trajectory {
 /// Solves `problem` with convex GCS (relaxation, rounding, convex restriction). Problems
 /// that split in series at pinned points (see [`series_stages`]) are solved stage by stage.
 pub fn plan(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
+    if let Err(e) = settings.validate() {
+        return PlanResult::failure(PlanStatus::Error, e.to_string());
+    }
+    match settings.threads {
+        None => plan_validated(problem, settings),
+        Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
+            Ok(pool) => pool.install(|| plan_validated(problem, settings)),
+            Err(e) => PlanResult::failure(PlanStatus::Error, format!("planner settings: threads = {n}: {e}")),
+        },
+    }
+}
+
+/// [`plan`] with valid settings, on the current thread pool.
+fn plan_validated(problem: &Problem, settings: &PlannerSettings) -> PlanResult {
+    let limit = problem.solver.time_limit_s.into_iter().chain(settings.time_limit_s).reduce(f64::min);
+    plan_tuned(problem, &Tuning::new(settings, problem.solver.relaxation), limit)
+}
+
+/// [`plan`] with the choices `settings` and a time limit of `limit_s` seconds.
+fn plan_tuned(problem: &Problem, settings: &Tuning, limit_s: Option<f64>) -> PlanResult {
     let t_all = Instant::now();
-    let tight;
-    let settings = match problem.solver.relaxation {
-        RelaxationKind::Fast => settings,
-        RelaxationKind::Tight => {
-            let mut s = settings.clone();
-            s.relaxation.formulation = Formulation::EdgeCopies;
-            s.relaxation.copy_rows_max = usize::MAX;
-            s.nonlinear_copy_rows_max = usize::MAX;
-            s.transcription.interior_rows_min_faces = usize::MAX;
-            tight = s;
-            &tight
-        }
-    };
-    let end = deadline(problem, t_all);
+    let end = deadline(limit_s, t_all);
     let cache = IntersectionCache::default();
     let mut out = match series_stages(problem) {
         None => plan_whole(problem, settings, end, &cache),
@@ -232,9 +240,9 @@ fn isolated_terminal(problem: &Problem, tr: &Transcription) -> Option<String> {
     None
 }
 
-/// When the problem's `time_limit_s` runs out.
-fn deadline(problem: &Problem, start: Instant) -> Option<Instant> {
-    problem.solver.time_limit_s.map(|s| start + std::time::Duration::from_secs_f64(s.clamp(0.0, 1e9)))
+/// When a time limit of `limit_s` seconds from `start` runs out.
+fn deadline(limit_s: Option<f64>, start: Instant) -> Option<Instant> {
+    limit_s.map(|s| start + std::time::Duration::from_secs_f64(s.clamp(0.0, 1e9)))
 }
 
 /// Seconds left before `deadline` (infinite without one, at least 1 µs otherwise).
@@ -247,7 +255,7 @@ pub(super) fn remaining(deadline: Option<Instant>) -> f64 {
 /// Solves one problem as a single graph: transcription, then the [`stages`](super::stages).
 fn plan_whole(
     problem: &Problem,
-    settings: &PlannerSettings,
+    settings: &Tuning,
     end: Option<Instant>,
     cache: &IntersectionCache,
 ) -> PlanResult {
@@ -308,15 +316,123 @@ fn plan_stages(ctx: &mut Context, spec: Option<Speculation>, prefetch: Option<&P
 }
 
 /// The restrictions' solver settings, with the time left.
-pub(super) fn restriction_settings(settings: &PlannerSettings, end: Option<Instant>) -> ConicSettings {
+pub(super) fn restriction_settings(settings: &Tuning, end: Option<Instant>) -> ConicSettings {
     let mut rs = settings.restriction.clone();
     rs.time_limit_s = rs.time_limit_s.min(remaining(end));
     rs
 }
 
 /// The nonlinear refinement's settings, with the time left.
-pub(super) fn nonlinear_settings(settings: &PlannerSettings, end: Option<Instant>) -> RefineSettings {
+pub(super) fn nonlinear_settings(settings: &Tuning, end: Option<Instant>) -> RefineSettings {
     let mut s = settings.nonlinear.clone();
     s.time_limit_s = s.time_limit_s.min(remaining(end));
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{ConvexSet, HPolytope};
+    use crate::io::read_problem_file;
+    use crate::trajopt::{Bounds, Connection, CostWeights, EdgeRule, SolverOptions, Subgraph};
+    use nalgebra::{DMatrix, DVector};
+
+    #[test]
+    fn the_tail_proximal_term_shortens_the_refinement_at_the_same_cost() {
+        // Once the winner's objective settles, the ℓ1 models alone shrink the continuity
+        // violation slowly; the proximal term gets there in fewer convex solves.
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/problems/2d_ngcs.json");
+        let problem = read_problem_file(&path).expect("the bundled example parses");
+        let on = Tuning::new(&PlannerSettings::default(), problem.solver.relaxation);
+        let mut off = on.clone();
+        off.nonlinear.scp.tail_proximal = 0.0;
+        if let Some(t) = off.nonlinear.tighten.as_mut() {
+            t.tail_proximal = 0.0;
+        }
+        let (on, off) = (plan_tuned(&problem, &on, None), plan_tuned(&problem, &off, None));
+        assert_eq!(on.status, PlanStatus::Solved, "{:?}", on.error);
+        assert_eq!(off.status, PlanStatus::Solved, "{:?}", off.error);
+        let (a, b) = (on.cost.expect("cost"), off.cost.expect("cost"));
+        assert!((a - b).abs() <= 1e-6 * b, "{a} vs {b}");
+        assert!(
+            on.stats.scp_iterations < off.stats.scp_iterations,
+            "{} vs {}",
+            on.stats.scp_iterations,
+            off.stats.scp_iterations
+        );
+    }
+
+    /// A regular polygon with `faces` sides and circumradius `r` around `c`.
+    fn polygon(c: [f64; 2], r: f64, faces: usize) -> ConvexSet {
+        let apothem = r * (std::f64::consts::PI / faces as f64).cos();
+        let mut a = DMatrix::zeros(faces, 2);
+        let mut b = DVector::zeros(faces);
+        for i in 0..faces {
+            let t = 2.0 * std::f64::consts::PI * i as f64 / faces as f64;
+            a[(i, 0)] = t.cos();
+            a[(i, 1)] = t.sin();
+            b[i] = apothem + t.cos() * c[0] + t.sin() * c[1];
+        }
+        ConvexSet::HPolytope(HPolytope::new(a, b).expect("valid polygon"))
+    }
+
+    fn subgraph(name: &str, order: usize, regions: Vec<ConvexSet>) -> Subgraph {
+        Subgraph {
+            name: name.into(),
+            order,
+            h_min: 1e-4,
+            h_max: 20.0,
+            regions,
+            edges: EdgeRule::Intersecting,
+            costs: CostWeights { time: 1.0, path_length: 1.0, ..CostWeights::default() },
+            velocity_bounds: Some(Bounds::symmetric(DVector::from_vec(vec![1.0, 1.0]))),
+            derivative_bounds: Vec::new(),
+            continuity_order: 0,
+        }
+    }
+
+    #[test]
+    fn interior_rows_left_to_the_restriction_give_the_same_plan() {
+        // Two overlapping 40-gons; the start and goal sit near the far rims, so the interior
+        // control points press against the boundary.
+        let regions = vec![polygon([0.0, 0.0], 1.0, 40), polygon([1.5, 0.3], 1.0, 40)];
+        let point = |x: f64, y: f64| ConvexSet::Point(DVector::from_vec(vec![x, y]));
+        let conn = |from, to| Connection {
+            from,
+            to,
+            zero_derivatives: 1,
+            subspace: None,
+            velocity_bounds: None,
+            continuity_order: 0,
+        };
+        let p = Problem {
+            dimension: 2,
+            subgraphs: vec![
+                subgraph("start", 0, vec![point(-0.9, 0.1)]),
+                subgraph("free", 5, regions),
+                subgraph("goal", 0, vec![point(2.4, 0.5)]),
+            ],
+            connections: vec![conn(0, 1), conn(1, 2)],
+            source: 0,
+            target: 2,
+            obstacles: Vec::new(),
+            min_distance: 0.0,
+            sample_step: None,
+            solver: SolverOptions::default(),
+            robot: None,
+        };
+        let run = |min_faces| {
+            let mut s = Tuning::new(&PlannerSettings::default(), RelaxationKind::Fast);
+            s.transcription.interior_rows_min_faces = min_faces;
+            let r = plan_tuned(&p, &s, None);
+            assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.error);
+            assert!(r.check.as_ref().expect("check").passed, "{:?}", r.check);
+            (r.cost.expect("cost"), r.relaxation_cost.expect("bound"))
+        };
+        let (full_cost, full_bound) = run(usize::MAX);
+        let (lazy_cost, lazy_bound) = run(16);
+        assert!((full_cost - lazy_cost).abs() <= 1e-5 * full_cost, "{full_cost} vs {lazy_cost}");
+        assert!(lazy_bound <= full_bound + 1e-5, "the looser relaxation's bound {lazy_bound} > {full_bound}");
+        assert!(lazy_bound <= lazy_cost * (1.0 + 1e-5));
+    }
 }

@@ -9,7 +9,7 @@ use super::restrictions::{rounded_restrictions, Drawn, Inputs};
 use super::result::{
     Candidate, CandidateStatus, GraphStats, PathSource, PlanResult, PlanStatus, RegionRef, Timing,
 };
-use super::solve::{nonlinear_settings, remaining, restriction_settings, trajectory_of, PlannerSettings};
+use super::solve::{nonlinear_settings, remaining, restriction_settings, trajectory_of, Tuning};
 use super::speculate::{guess_path, Speculation};
 use super::transcribe::{IntersectionCache, Transcription, VertexKind};
 use crate::conic::ConicStatus;
@@ -24,8 +24,8 @@ use std::time::Instant;
 pub struct Context<'a> {
     /// The problem (or one stage of it).
     pub problem: &'a Problem,
-    /// The planner's settings.
-    pub settings: &'a PlannerSettings,
+    /// The planner's choices.
+    pub(crate) settings: &'a Tuning,
     /// When the time limit runs out.
     pub end: Option<Instant>,
     /// The problem's graph.

@@ -131,21 +131,24 @@ fn mccormick_ranges(p: &Problem, g: &Subgraph) -> Vec<Option<(f64, f64)>> {
     }
 }
 
+/// H-polytope regions with at least this many faces are large: in the relaxation only their
+/// first and last control points are constrained to them (the interior ones are left to the
+/// restriction, which adds them lazily), and in the nonlinear refinement their rows are lazy.
+/// The 7-D regions of a robot arm have dozens of faces, of which few are ever active, while
+/// 2-D polygons and boxes stay whole.
+pub const LARGE_REGION_FACES: usize = 16;
+
 /// Options of the transcription.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TranscriptionSettings {
-    /// For H-polytope regions with at least this many faces, only the first and last control
-    /// points are constrained to the region in the relaxation; the interior ones are kept for
-    /// the restriction, which adds them lazily (default 16: the 7-D IRIS regions of the iiwa
-    /// benchmark, 42-113 faces, where it halves the relaxation time and cuts the restrictions'
-    /// threefold with the same result; 2-D/3-D polygons and boxes keep every row).
-    /// `usize::MAX` turns it off.
+    /// Regions with at least this many faces get relaxation rows on their first and last
+    /// control points only (default [`LARGE_REGION_FACES`]; `usize::MAX`: every control point).
     pub interior_rows_min_faces: usize,
 }
 
 impl Default for TranscriptionSettings {
     fn default() -> Self {
-        Self { interior_rows_min_faces: 16 }
+        Self { interior_rows_min_faces: LARGE_REGION_FACES }
     }
 }
 
