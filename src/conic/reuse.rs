@@ -3,9 +3,8 @@
 //! of setting up a new solver, which saves the ordering (AMD), the symbolic factorization and
 //! the allocations. Its data are equilibrated afresh, exactly as a new solver would, so the
 //! result is the one a new solver gives, bit for bit. Models switch patterns when bound rows go
-//! between violated (slack) and satisfied (hard) or lazy rows join; keeping four solvers
-//! instead of one lets `2d_passage` reuse 27 instead of 18 of its 41 models, the iiwa tour 195
-//! instead of 175 of 299.
+//! between violated (slack) and satisfied (hard) or lazy rows join, and often come back to an
+//! earlier pattern, so several solvers are kept rather than one.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::traits::ProblemData;

@@ -55,13 +55,13 @@ pub struct ConicSettings {
     /// Accept Clarabel's reduced-accuracy `AlmostSolved` as solved (default true).
     pub accept_almost_solved: bool,
     /// Relative and absolute tolerance of the iterative refinement of each KKT solve
-    /// (default 1e-10; Clarabel's own 1e-13 cost 25-30 % more time with no change in the
-    /// results on the benchmarks).
+    /// (default 1e-10, looser than Clarabel's own 1e-13, which costs more time without
+    /// changing the results).
     pub refinement_tol: f64,
     /// Iterative refinement steps per KKT solve at most (default 10); 0 turns refinement off.
-    /// Off, each interior-point iteration is about 30 % cheaper (one residual product and one
-    /// triangular solve less per KKT solve); a solve that then fails or hits the iteration
-    /// limit is repeated once with 10 steps.
+    /// Off, each interior-point iteration is cheaper (one residual product and one triangular
+    /// solve less per KKT solve); a solve that then fails or hits the iteration limit is
+    /// repeated once with 10 steps.
     pub refinement_max_iter: u32,
     /// Stops the solve when raised (default none).
     pub abort: Option<AbortFlag>,
@@ -209,7 +209,7 @@ fn csc_from_triplets(m: usize, n: usize, trip: &[(usize, usize, f64)], negate: b
 impl ConicProgram {
     /// Row permutation that puts all equality rows first, then all inequality rows, then the
     /// second-order cones, so Clarabel sees two big cones instead of hundreds of small ones
-    /// (measured: fewer cone blocks make each interior-point iteration cheaper).
+    /// (fewer cone blocks make each interior-point iteration cheaper).
     fn grouped_rows(&self) -> (Vec<usize>, Vec<SupportedConeT<f64>>) {
         let count = |kind| self.blocks.iter().filter(|b| b.kind == kind).map(|b| b.rows).sum::<usize>();
         let (n_zero, n_nonneg) = (count(ConeKind::Zero), count(ConeKind::Nonneg));

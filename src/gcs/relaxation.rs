@@ -2,12 +2,12 @@
 //! (Marcucci et al., SIAM J. Optim. 2024): flows `φ_e ∈ [0, 1]`, per-edge copies of the
 //! endpoint variables in the perspective of their sets, flow and spatial conservation.
 //!
-//! Leaner than the textbook program in one respect (measured in the README): a vertex
-//! with in-edges keeps full copies on its in-edges only; the copies on its out-edges hold
-//! just the variables that the out-edges' constraints and costs touch (for trajectories:
-//! the last control points), constrained by the set rows that involve only those
-//! variables. Costs sit on the full copies. The result is still a valid relaxation (every
-//! path satisfies it) and is exact on paths.
+//! Leaner than the textbook program in one respect: a vertex with in-edges keeps full
+//! copies on its in-edges only; the copies on its out-edges hold just the variables that
+//! the out-edges' constraints and costs touch (for trajectories: the last control points),
+//! constrained by the set rows that involve only those variables. Costs sit on the full
+//! copies. The result is still a valid relaxation (every path satisfies it) and is exact on
+//! paths.
 
 use super::emit::Emitter;
 use super::graph::{EdgeId, Graph, VertexId};
@@ -26,8 +26,8 @@ pub enum Formulation {
 /// Settings of the relaxation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RelaxationSettings {
-    /// The formulation (default [`Formulation::VertexAggregate`], measured 2-3× faster with
-    /// the same rounded costs on the benchmarks; see the README).
+    /// The formulation (default [`Formulation::VertexAggregate`], a much smaller program that
+    /// usually rounds to the same paths as [`Formulation::EdgeCopies`]).
     pub formulation: Formulation,
     /// Reduce out-edge copies to the variables the out-edges use (default true).
     pub lean_tail_copies: bool,
@@ -35,13 +35,11 @@ pub struct RelaxationSettings {
     pub two_cycle_cuts: bool,
     /// Aggregate formulation: a vertex-set constraint block is repeated on the edge copies
     /// only if it has at most this many rows (default 32: the end points of a segment in a
-    /// large polytope are then constrained through the vertex's aggregate only; on the iiwa
-    /// tour this makes the relaxation 3× faster with the same rounded paths and a looser bound).
+    /// large polytope are then constrained through the vertex's aggregate only, which keeps
+    /// the relaxation small at the price of a looser bound).
     pub copy_rows_max: usize,
-    /// Solver settings (default tolerances 1e-5: flows need no more, and every benchmark
-    /// rounds to the same paths as at 1e-6 in 5-15 % fewer iterations, `uav_minsnap` in 26
-    /// instead of 75; no iterative refinement, which made the relaxations 30 % faster with
-    /// the same flows).
+    /// Solver settings (default tolerances 1e-5, since the rounding needs no more accurate
+    /// flows; no iterative refinement, which costs time without changing the flows).
     pub conic: ConicSettings,
 }
 

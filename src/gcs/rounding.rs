@@ -4,8 +4,8 @@
 //!
 //! All `max_rounding_trials` walks are drawn (they cost microseconds), and of the distinct
 //! paths found the `max_rounded_paths` most probable ones (largest product of edge flows)
-//! are returned, most probable first. Measured on the benchmarks (README), this finds
-//! paths at least as cheap as keeping the first distinct draws, and better on `7d_boxes`.
+//! are returned, most probable first, since the most probable paths tend to be at least as
+//! cheap as the first distinct draws.
 
 use super::graph::{EdgeId, Graph, VertexId};
 use super::paths::shortest_path;

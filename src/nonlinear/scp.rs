@@ -121,7 +121,7 @@ pub struct ScpSettings {
     pub accept_ratio: f64,
     /// Grow the trust region when the ratio exceeds this (default 0.3: the models of curved
     /// equality constraints under a large penalty rarely do better, and a stricter rule
-    /// freezes the trust region small; measured on the 2-D benchmarks).
+    /// freezes the trust region small).
     pub grow_ratio: f64,
     /// Initial penalty μ, relative to `max(1, |f(x₀)|)` (default 10).
     pub penalty_init: f64,
@@ -136,8 +136,8 @@ pub struct ScpSettings {
     /// A run that already holds a feasible point stops (status `Stalled`, that point
     /// returned) after this many convex models in a row that could not be solved, each at a
     /// smaller trust size (default 2; `usize::MAX`: shrink down to `trust_min`). Models near
-    /// a C⁴-continuous optimum are badly conditioned: on `uav_ngcs` the last models failed at
-    /// every trust size from 0.5 down to 3e-6, 12 failed models and 70 ms for nothing.
+    /// a C⁴-continuous optimum are badly conditioned and can fail at every trust size, so
+    /// shrinking further would only spend time.
     pub failures_with_feasible: usize,
     /// Weight of a proximal term `w·|f(x₀)|·Σ((x − x̄)/scale)²` on the variables of
     /// [`NonlinearProgram::proximal_scales`], added to the models once the objective has
@@ -149,23 +149,19 @@ pub struct ScpSettings {
     /// solved to tolerances `clamp(subproblem_tol_per_violation · v, conic tol,
     /// subproblem_tol_max)` (gap and feasibility alike), so the first, rough steps take fewer
     /// interior-point iterations while the last ones, at small v, keep the full accuracy
-    /// (default 1e-2; 0: always `conic`'s tolerances). Measured against exact models
-    /// (interleaved CPU medians): `2d_ngcs` −18 %, `2d_multi` −13 %, `2d_passage` −60 %
-    /// (127 → 43 convex solves), the iiwa tour and `uav_minsnap` within ±6 %, `uav_ngcs`
-    /// +19 % (22 → 26 solves, cost +3e-5 relative).
+    /// (default 1e-2; 0: always `conic`'s tolerances).
     pub subproblem_tol_per_violation: f64,
-    /// Loosest tolerance of an inexact model (default 1e-4; 1e-3 doubled the iiwa tour's
-    /// convex solves).
+    /// Loosest tolerance of an inexact model (default 1e-4; looser models give steps poor
+    /// enough to cost extra convex solves).
     pub subproblem_tol_max: f64,
     /// Keep the Clarabel solvers of the run's last four model sparsity patterns for later models
     /// of the same pattern (default true; see [`SolverReuse`]): the results are bit for bit
-    /// those of a new solver per model, without its ordering and symbolic factorization
-    /// (`2d_ngcs` −3.9 % instructions, the iiwa tour −8 % CPU).
+    /// those of a new solver per model, without its ordering and symbolic factorization.
     pub reuse_solvers: bool,
     /// Settings of every convex subproblem (default tolerances 1e-9, no iterative refinement
     /// until a subproblem is troubled — reduced accuracy or solved only on the repeat with
-    /// refinement —, then refinement for the rest of the run: 20-30 % faster on the 2-D and
-    /// iiwa benchmarks with the same costs; refinement from the start, or never, was slower).
+    /// refinement —, then refinement for the rest of the run, since most subproblems need none
+    /// and a troubled one signals that the run's later subproblems will need it too).
     pub conic: ConicSettings,
 }
 

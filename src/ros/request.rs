@@ -53,9 +53,8 @@ impl Default for PlannerDefaults {
             smoothness_weight: 0.0,
             smoothness_order: 3,
             time_limit_s: 30.0,
-            // Two rounds of local search: on the iiwa tour passing its waypoints without
-            // stopping (one graph of 45 regions) the cost goes from 24.69 to 21.73 for 2.8 → 3.7 s;
-            // the tour that stops at each waypoint (five small stages) is unchanged (0.86 s).
+            // Two rounds of local search: on a large graph, such as a tour passing its waypoints
+            // without stopping, they find markedly cheaper paths for moderately more time.
             solver: SolverOptions { nonlinear: true, local_search: 2, ..SolverOptions::default() },
         }
     }

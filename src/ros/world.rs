@@ -114,7 +114,7 @@ impl CollisionWorld {
         Ok(Some(Arc::new(RobotSetup {
             body: Arc::new(robot),
             // Planned to 5 % more at the samples, so that min_distance holds between them too
-            // (the dense samples alone leave dips of about 0.5 %).
+            // (the dense samples alone still leave small dips).
             min_distance: Some(self.min_distance_m * PLAN_MARGIN),
             self_collision: false,
             influence_m: self.influence_m,

@@ -11,8 +11,8 @@
 //! are nonnegative, and C0 and joint subspaces hold as before. So the chord program's optimum
 //! is at most the restriction's.
 //!
-//! With time and path-length costs and velocity bounds only (`2d_gcs`), the bound equals the
-//! restriction's cost (evenly spaced control points on the chords are feasible there).
+//! With time and path-length costs and velocity bounds only, the bound equals the restriction's
+//! cost (evenly spaced control points on the chords are feasible there).
 
 use super::problem::Problem;
 use super::transcribe::{transcribe_with, IntersectionCache, Transcription, TranscriptionSettings};
@@ -45,8 +45,8 @@ impl ChordBound {
             && a.edges.iter().zip(&b.edges).all(|(x, y)| (x.u, x.v) == (y.u, y.v))
             && (chord.source, chord.target) == (tr.source, tr.target);
         // The bounds are solves too: they pay only when much smaller than the restrictions
-        // (`2d_gcs` 0.30, `uav_gcs` 0.26, `7d_boxes` 0.39; the iiwa tour's 7-D regions of 42-113 faces, whose interior
-        // control points the restrictions add lazily, 0.69, with bounds as slow as them).
+        // (not so in 7-D regions of many faces, whose interior control points the
+        // restrictions add lazily, so the chord program is nearly as large as them).
         let ratio = initial_rows(a) as f64 / initial_rows(b).max(1) as f64;
         tracing::debug!(ratio, same, "chord program");
         (same && ratio <= MAX_SIZE_RATIO).then_some(ChordBound { tr: chord })

@@ -1,7 +1,6 @@
 //! Restrictions of likely paths, solved on a spare core while the relaxation runs (convex
 //! plans). The likely paths are the `k` shortest through the regions' Chebyshev centers
-//! ([`guess_paths`]); on `2d_gcs` they are exactly the five paths the rounding draws, on
-//! `uav_gcs` and `7d_boxes` three of the five are among the first eight.
+//! ([`guess_paths`]), which often include several of the paths the rounding draws.
 //!
 //! Once the rounding has drawn its paths, the spare thread and the planning thread (and on
 //! more than two cores, further workers) solve the drawn paths not solved yet; a
@@ -146,8 +145,8 @@ impl<'s> Prefetch<'s> {
                 }
                 mine.changed.notify_all();
             }
-            // Built here, beside the relaxation: on large graphs it is a second transcription
-            // (70 ms on a 400-box grid).
+            // Built here, beside the relaxation, since on large graphs it is a costly second
+            // transcription.
             let bound = chord.and_then(|cache| ChordBound::new(problem, tr, &Default::default(), cache));
             {
                 let mut st = mine.lock();

@@ -122,7 +122,7 @@ pub enum Obstacle {
 pub enum RelaxationKind {
     /// Vertex-aggregate relaxation; for polytopes of many faces only the segment end points
     /// are in the relaxation's sets (interior control points are left to the restriction).
-    /// Fastest; same rounded paths on the benchmarks, looser lower bound.
+    /// Fastest; usually the same rounded paths as [`RelaxationKind::Tight`], with a looser lower bound.
     Fast,
     /// The textbook relaxation: per-edge copies of every vertex set in perspective.
     Tight,

@@ -218,8 +218,8 @@ impl<'m> PathProgram<'m> {
         }
         let top = (0..n).map(|j| hi[j] - lo[j]).filter(|d| d.is_finite()).fold(0.0, f64::max);
         // A coordinate that the warm start leaves constant may still have to move (around an
-        // obstacle): at least 3 % of the widest span (10 % made the iiwa tour with minimum
-        // distance oscillate: 21.7 s against 13.3 s).
+        // obstacle): at least 3 % of the widest span, small enough that the steps of a
+        // minimum-distance run do not oscillate.
         self.span = (0..n).map(|j| (hi[j] - lo[j]).max(0.03 * top).max(1e-9)).collect();
     }
 
@@ -372,8 +372,8 @@ impl NonlinearProgram for PathProgram<'_> {
         self.continuity.iter_mut().for_each(|t| t.rescale(x));
     }
 
-    /// The control points, at the spans of their coordinates (a proximal term on the
-    /// durations as well made `uav_ngcs` take 73 instead of 55 convex solves).
+    /// The control points, at the spans of their coordinates (no proximal term on the
+    /// durations, which would only slow the convergence).
     fn proximal_scales(&self, _x: &[f64]) -> Vec<(usize, f64)> {
         self.points.iter().map(|&(i, j)| (i, self.span[j])).collect()
     }
@@ -550,10 +550,9 @@ fn violations(prog: &mut PathProgram, x: &[f64]) -> (f64, f64) {
 }
 
 /// An SCP run that ends with its largest scaled violation at or below this is not polished:
-/// the polish's own convex solve ends at 1e-8 to 1e-13 on the NGCS benchmarks, so there it
-/// would be a solve for nothing. After a tightening the violation is usually there already
-/// (`2d_ngcs` 1e-10, `2d_passage` 2.5e-10, the iiwa tour 7e-11), and the polish would be the
-/// plan's last solve.
+/// the polish's own convex solve reaches about this precision, so it would be a solve for
+/// nothing. After a tightening the violation is usually there already, and the polish would be
+/// the plan's last solve.
 const POLISHED: f64 = 1e-8;
 
 /// A candidate within this violation of its rows may still reach feasibility with the

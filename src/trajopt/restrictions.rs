@@ -120,8 +120,8 @@ pub fn rounded_restrictions(
 }
 
 /// The restrictions of `paths`, in parallel, reusing `guessed` where it is one of them. The
-/// longest paths start first, one path per task: with two cores and four paths of 7-10
-/// vertices, splitting the list in halves left one core idle for up to 2.4 ms on `2d_gcs`.
+/// longest paths start first, one path per task, so that no core idles while another works
+/// through a fixed share of the list.
 fn solve_restrictions(
     g: &Graph,
     paths: &[Vec<usize>],

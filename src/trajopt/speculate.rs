@@ -1,9 +1,7 @@
 //! A path guessed before the relaxation is solved: the shortest source–target path through
 //! the regions' Chebyshev centers. Its restriction is solved on a spare core while the
 //! relaxation runs, and for nonlinear problems then its refinement; when the rounding draws
-//! the same path, both are reused instead of done again (on `2d_gcs` this saves one of three
-//! rounds of two restrictions; on `2d_ngcs` a candidate's refinement runs beside the
-//! relaxation).
+//! the same path, both are reused instead of done again.
 
 use super::candidates::{refine_alone, Started};
 use super::refine::{RefineSettings, Refined};
