@@ -1,4 +1,4 @@
-//! The convex benchmark problems of `../shared/benchmarks`: each solves, passes the
+//! The convex benchmark problems of `tests/data/benchmarks`: each solves, passes the
 //! independent checker, costs no more than 0.5 % above Drake's figure, and is reproducible.
 //! (Times are measured by `gcs-planner bench` and `benches/compare_drake.py`, not here.)
 
@@ -7,24 +7,21 @@ use gcs_planner::trajopt::check::check_trajectory;
 use gcs_planner::trajopt::{plan, PlanStatus, PlannerSettings};
 use std::path::PathBuf;
 
-fn shared(name: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/benchmarks").join(name);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("skipping: {} not found", p.display());
-        None
-    }
+/// A benchmark problem of `tests/data/benchmarks`; panics if it is missing.
+fn benchmark(name: &str) -> PathBuf {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/benchmarks").join(name);
+    assert!(p.is_file(), "test data {} is missing", p.display());
+    p
 }
 
-/// Drake 1.51.1's costs on this machine (`../shared/benchmarks/README.md`).
+/// Drake 1.51.1's costs on this machine (`tests/data/benchmarks/README.md`).
 const DRAKE: [(&str, f64); 4] =
     [("2d_gcs", 16.357), ("7d_boxes", 7.196), ("uav_gcs", 16.979), ("iiwa_tour_gcs", 19.873)];
 
 #[test]
 fn convex_benchmarks_match_or_beat_drake_and_pass_the_checker() {
     for (name, drake_cost) in DRAKE {
-        let Some(path) = shared(&format!("{name}.json")) else { continue };
+        let path = benchmark(&format!("{name}.json"));
         let problem = read_problem_file(&path).expect("benchmark parses");
         let r = plan(&problem, &PlannerSettings::default());
         assert_eq!(r.status, PlanStatus::Solved, "{name}: {:?}", r.error);
@@ -54,7 +51,7 @@ fn convex_benchmarks_match_or_beat_drake_and_pass_the_checker() {
 
 #[test]
 fn rounding_with_a_fixed_seed_reproduces() {
-    let Some(path) = shared("7d_boxes.json") else { return };
+    let path = benchmark("7d_boxes.json");
     let problem = read_problem_file(&path).expect("benchmark parses");
     let a = plan(&problem, &PlannerSettings::default());
     let b = plan(&problem, &PlannerSettings::default());
@@ -70,7 +67,7 @@ fn rounding_with_a_fixed_seed_reproduces() {
 #[test]
 fn rounding_finds_a_path_below_drakes_on_7d_boxes() {
     // Drake's rounding returns 7.196 here; a 7.139 path exists (regions 0-1-6-7-13-19).
-    let Some(path) = shared("7d_boxes.json") else { return };
+    let path = benchmark("7d_boxes.json");
     let problem = read_problem_file(&path).expect("benchmark parses");
     let r = plan(&problem, &PlannerSettings::default());
     let cost = r.cost.expect("cost");
@@ -82,7 +79,7 @@ fn rounding_finds_a_path_below_drakes_on_7d_boxes() {
 fn series_decomposition_gives_the_whole_problems_answer() {
     // The iiwa tour splits at its five milestone connections; the relaxation of the whole
     // graph and the sum of the stage relaxations must agree.
-    let Some(path) = shared("iiwa_tour_gcs.json") else { return };
+    let path = benchmark("iiwa_tour_gcs.json");
     let problem = read_problem_file(&path).expect("benchmark parses");
     let stages = gcs_planner::trajopt::decompose::series_stages(&problem).expect("the tour splits");
     assert_eq!(stages.len(), 5);
@@ -98,7 +95,7 @@ fn series_decomposition_gives_the_whole_problems_answer() {
 fn local_search_improves_the_rounded_path_on_7d_boxes() {
     // Off by default; with three rounds the best rounded path (7.161) is improved by
     // inserting and swapping regions, below the 7.139 of the exhaustive short-path search.
-    let Some(path) = shared("7d_boxes.json") else { return };
+    let path = benchmark("7d_boxes.json");
     let mut problem = read_problem_file(&path).expect("benchmark parses");
     problem.solver.local_search = 3;
     let r = plan(&problem, &PlannerSettings::default());
@@ -122,7 +119,7 @@ fn the_guessed_path_changes_nothing_but_the_work() {
     // Beside the relaxation a guessed path's restriction is solved; when the rounding draws
     // that path it is reused. Candidates, costs and the trajectory must be those without it.
     for name in ["2d_gcs", "uav_gcs", "7d_boxes"] {
-        let Some(path) = shared(&format!("{name}.json")) else { continue };
+        let path = benchmark(&format!("{name}.json"));
         let problem = read_problem_file(&path).expect("benchmark parses");
         let on = plan(&problem, &PlannerSettings::default());
         let off = plan(&problem, &PlannerSettings { speculate: false, ..PlannerSettings::default() });
@@ -156,7 +153,7 @@ fn pruning_by_chord_bounds_changes_nothing_but_the_work() {
     // own restriction (solved without pruning) must cost more than the winner and at least
     // its bound.
     for name in ["2d_gcs", "uav_gcs", "7d_boxes"] {
-        let Some(path) = shared(&format!("{name}.json")) else { continue };
+        let path = benchmark(&format!("{name}.json"));
         let problem = read_problem_file(&path).expect("benchmark parses");
         let on = plan(&problem, &PlannerSettings::default());
         let off = plan(&problem, &PlannerSettings { prune: false, ..PlannerSettings::default() });

@@ -1,6 +1,6 @@
 //! End-to-end tests of the `gcs-planner` binary: exit codes, the one-line error on stderr, the
 //! files written by `plan` (trajectory, SVG, CSV), `check`, and `--strict`
-//! (`shared/design/problem-format.md`, "Exit codes and errors").
+//! (`tests/data/design/problem-format.md`, "Exit codes and errors").
 //!
 //! Every test runs the real binary on files in its own scratch directory under the system
 //! temp dir. Parser-level error messages are covered in detail by `problem_file_errors.rs`;

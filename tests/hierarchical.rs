@@ -9,12 +9,11 @@ use gcs_planner::io::read_problem_file;
 use gcs_planner::trajopt::{plan, PlanStatus, PlannerSettings};
 use std::path::PathBuf;
 
-fn shared(name: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/benchmarks").join(name);
-    p.exists().then_some(p).or_else(|| {
-        eprintln!("skipping: {name} not found");
-        None
-    })
+/// A benchmark problem of `tests/data/benchmarks`; panics if it is missing.
+fn benchmark(name: &str) -> PathBuf {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/benchmarks").join(name);
+    assert!(p.is_file(), "test data {} is missing", p.display());
+    p
 }
 
 /// Violations the convex pipeline may leave (exact derivative bounds, C^k of q(t) for k ≥ 1).
@@ -24,7 +23,7 @@ fn is_nonlinear_violation(v: &str) -> bool {
 
 #[test]
 fn passage_goes_through_the_subspace_with_zero_end_velocities() {
-    let Some(path) = shared("2d_passage.json") else { return };
+    let path = benchmark("2d_passage.json");
     let p = read_problem_file(&path).expect("parses");
     let r = plan(&p, &PlannerSettings::default());
     assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.error);
@@ -45,7 +44,7 @@ fn passage_goes_through_the_subspace_with_zero_end_velocities() {
 
 #[test]
 fn multi_start_and_goal_use_one_of_the_given_sets() {
-    let Some(path) = shared("2d_multi.json") else { return };
+    let path = benchmark("2d_multi.json");
     let p = read_problem_file(&path).expect("parses");
     let r = plan(&p, &PlannerSettings::default());
     assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.error);

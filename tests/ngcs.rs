@@ -1,4 +1,4 @@
-//! Nonlinear rounding (NGCS): the nonlinear benchmarks of `../shared/benchmarks` solve, pass
+//! Nonlinear rounding (NGCS): the nonlinear benchmarks of `tests/data/benchmarks` solve, pass
 //! the independent checker and cost no more than Drake + SNOPT; the nonlinear stage repairs
 //! what the convex surrogates leave; minimum-distance constraints clear obstacles the regions
 //! don't know. (Times are measured by `benches/compare_drake.py --all`, not here.)
@@ -10,13 +10,11 @@ use gcs_planner::trajopt::{
 };
 use std::path::PathBuf;
 
-fn shared(name: &str) -> Option<Problem> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/benchmarks").join(name);
-    if !p.exists() {
-        eprintln!("skipping: {} not found", p.display());
-        return None;
-    }
-    Some(read_problem_file(&p).expect("benchmark parses"))
+/// A benchmark problem of `tests/data/benchmarks`; panics if it is missing.
+fn benchmark(name: &str) -> Problem {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/benchmarks").join(name);
+    assert!(p.is_file(), "test data {} is missing", p.display());
+    read_problem_file(&p).expect("benchmark parses")
 }
 
 fn solved(problem: &Problem) -> (PlanResult, Trajectory) {
@@ -41,14 +39,14 @@ fn peak_derivative(traj: &Trajectory, k: usize) -> f64 {
     peak
 }
 
-/// Drake 1.51.1 + SNOPT's costs on this machine (`../shared/benchmarks/README.md`).
+/// Drake 1.51.1 + SNOPT's costs on this machine (`tests/data/benchmarks/README.md`).
 const DRAKE: [(&str, f64); 4] =
     [("2d_ngcs", 24.296), ("2d_passage", 25.545), ("2d_multi", 10.989), ("iiwa_tour_ngcs", 23.355)];
 
 #[test]
 fn nonlinear_benchmarks_pass_the_checker_at_or_below_drakes_cost() {
     for (name, drake) in DRAKE {
-        let Some(problem) = shared(&format!("{name}.json")) else { continue };
+        let problem = benchmark(&format!("{name}.json"));
         let (r, traj) = solved(&problem);
         let cost = r.cost.expect("cost");
         // Drake's figures are rounded to 3 decimals.
@@ -67,7 +65,7 @@ fn nonlinear_benchmarks_pass_the_checker_at_or_below_drakes_cost() {
 fn uav_trajectories_keep_c4_continuity_with_short_segments() {
     // Drake + SNOPT breaks C⁴ here (relative gap 1.07 at a 1 ms segment); h_min = 1e-3 s.
     for name in ["uav_ngcs", "uav_minsnap"] {
-        let Some(problem) = shared(&format!("{name}.json")) else { continue };
+        let problem = benchmark(&format!("{name}.json"));
         let (r, traj) = solved(&problem);
         let check = r.check.expect("check");
         let gap = check.metrics.iter().filter(|m| m.0.starts_with('C')).map(|m| m.1).fold(0.0, f64::max);
@@ -79,7 +77,7 @@ fn uav_trajectories_keep_c4_continuity_with_short_segments() {
 
 #[test]
 fn the_nonlinear_stage_repairs_the_acceleration_bound() {
-    let Some(mut problem) = shared("2d_ngcs.json") else { return };
+    let mut problem = benchmark("2d_ngcs.json");
     problem.solver.nonlinear = false;
     let convex = plan(&problem, &PlannerSettings::default());
     let traj = convex.trajectory.expect("convex trajectory");
@@ -142,7 +140,7 @@ fn min_distance_pushes_the_path_off_an_obstacle_the_regions_dont_know() {
 
 #[test]
 fn a_time_limit_returns_in_time_with_the_best_feasible_trajectory_or_none() {
-    let Some(mut problem) = shared("2d_ngcs.json") else { return };
+    let mut problem = benchmark("2d_ngcs.json");
     for limit in [0.01, 0.08, 0.3] {
         problem.solver.time_limit_s = Some(limit);
         let t = std::time::Instant::now();
@@ -164,7 +162,7 @@ fn a_time_limit_returns_in_time_with_the_best_feasible_trajectory_or_none() {
 
 #[test]
 fn the_piecewise_mccormick_relaxation_bounds_and_solves() {
-    let Some(mut problem) = shared("2d_ngcs.json") else { return };
+    let mut problem = benchmark("2d_ngcs.json");
     problem.solver.derivative_surrogate = DerivativeSurrogate::McCormick { pieces: 3 };
     let (r, _) = solved(&problem);
     let (lower, cost) = (r.relaxation_cost.expect("bound"), r.cost.expect("cost"));
@@ -187,7 +185,7 @@ fn the_bundled_ngcs_example_solves_without_the_shared_data() {
 fn refinement_results_do_not_depend_on_thread_timing() {
     // Candidates are abandoned only against the lead candidates, never abandoned themselves,
     // so repeated runs, here with other work competing for the threads, give the same result.
-    let Some(problem) = shared("2d_multi.json") else { return };
+    let problem = benchmark("2d_multi.json");
     let busy = std::thread::spawn(|| {
         let t = std::time::Instant::now();
         let mut x = 0u64;
@@ -213,7 +211,7 @@ fn neither_speculation_nor_the_thread_count_changes_the_refinement() {
     // is not the winner either. In one stage of the iiwa tour the guess is 48 % above the
     // cheapest convex cost: it must be refined, as a lead, whether speculated or not.
     for name in ["2d_ngcs.json", "2d_multi.json", "iiwa_tour_ngcs.json"] {
-        let Some(problem) = shared(name) else { continue };
+        let problem = benchmark(name);
         let on = plan(&problem, &PlannerSettings::default());
         let off = plan(&problem, &PlannerSettings { speculate: false, ..PlannerSettings::default() });
         let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
@@ -234,7 +232,7 @@ fn neither_speculation_nor_the_thread_count_changes_the_refinement() {
 fn the_tail_proximal_term_shortens_the_refinement_at_the_same_cost() {
     // On 2d_ngcs the winner's objective settles after 8 convex solves; the ℓ1 models alone
     // then shrink the continuity violation by ~18 % per solve, with the proximal term faster.
-    let Some(problem) = shared("2d_ngcs.json") else { return };
+    let problem = benchmark("2d_ngcs.json");
     let on = plan(&problem, &PlannerSettings::default());
     let mut s = PlannerSettings::default();
     s.nonlinear.scp.tail_proximal = 0.0;

@@ -586,11 +586,8 @@ fn file_reading_picks_format_and_reports_io() {
 
 #[test]
 fn every_benchmark_parses() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/benchmarks");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        println!("note: {} is absent; benchmark parsing skipped", dir.display());
-        return;
-    };
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/benchmarks");
+    let entries = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("test data {}: {e}", dir.display()));
     let mut files: Vec<_> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
@@ -614,11 +611,8 @@ fn spec_example(spec: &str) -> Option<String> {
 
 #[test]
 fn spec_example_parses() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/design/problem-format.md");
-    let Ok(spec) = std::fs::read_to_string(&path) else {
-        println!("note: {} is absent; spec example skipped", path.display());
-        return;
-    };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/design/problem-format.md");
+    let spec = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("test data {}: {e}", path.display()));
     let text = spec_example(&spec).expect("a ```jsonc block");
     let p = parse_problem_str(&text, FileFormat::Json).unwrap_or_else(|e| panic!("spec example: {e}"));
     let main = &p.subgraphs[1];

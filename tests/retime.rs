@@ -21,8 +21,11 @@ use std::process::Command;
 /// Duration of GCS + TOPP on 2d_gcs in the thesis (toppra 0.6.10, |v| ≤ 2, |a| ≤ 1).
 const THESIS_GCS_TOPP_S: f64 = 16.75;
 
+/// `tests/data/benchmarks/2d_gcs.json`; panics if it is missing.
 fn benchmark() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/benchmarks/2d_gcs.json")
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/benchmarks/2d_gcs.json");
+    assert!(p.is_file(), "test data {} is missing", p.display());
+    p
 }
 
 /// Rest-to-rest time along a straight displacement `d` with |v_j| ≤ v, |a_j| ≤ a per axis:

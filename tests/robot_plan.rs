@@ -11,6 +11,12 @@ fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
 }
 
+/// The text of a file of `tests/data`; panics if it is missing.
+fn data(rel: &str) -> String {
+    let p = repo("tests/data").join(rel);
+    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("test data {}: {e}", p.display()))
+}
+
 fn planar(min_distance: Option<f64>) -> Value {
     let mut robot = json!({
         "urdf": repo("tests/data/robot/planar2.urdf"),
@@ -100,10 +106,7 @@ fn minimum_distance_keeps_the_arm_off_an_obstacle_the_regions_do_not_know() {
 
 #[test]
 fn iiwa_tour_keeps_min_distance_to_the_shelves() {
-    let Ok(text) = std::fs::read_to_string(repo("../shared/benchmarks/iiwa_tour_ngcs.json")) else {
-        eprintln!("skipped: ../shared/benchmarks not found");
-        return;
-    };
+    let text = data("benchmarks/iiwa_tour_ngcs.json");
     let mut v: Value = serde_json::from_str(&text).unwrap();
     v["robot"] = json!({"urdf": repo("urdf/iiwa14.urdf"), "scene": repo("config/iiwa_scene.json"), "min_distance": 0.05});
     let dir = tempdir("iiwa");
@@ -154,14 +157,9 @@ fn bad_robot_sections_are_refused_with_the_field() {
 
 /// Thesis 4.3.1: from the right bin to a position above the shelf, planned to an IK solution
 /// (position and orientation) or jointly with the task-space position constraint.
-fn iiwa_to_task_goal(goal: &str) -> Option<Value> {
-    let tour: Value = serde_json::from_str(
-        &std::fs::read_to_string(repo("../shared/benchmarks/iiwa_tour_ngcs.json")).ok()?,
-    )
-    .ok()?;
-    let m: Value =
-        serde_json::from_str(&std::fs::read_to_string(repo("../shared/data/iiwa/milestones.json")).ok()?)
-            .ok()?;
+fn iiwa_to_task_goal(goal: &str) -> Value {
+    let tour: Value = serde_json::from_str(&data("benchmarks/iiwa_tour_ngcs.json")).unwrap();
+    let m: Value = serde_json::from_str(&data("iiwa/milestones.json")).unwrap();
     let seeds = &m["milestones_iris_seeds"];
     let mut free = tour["subgraphs"][5].clone(); // leg5_RB_AS: the 9 regions, limits, C²
     free["name"] = json!("free");
@@ -170,22 +168,19 @@ fn iiwa_to_task_goal(goal: &str) -> Option<Value> {
     if goal == "ik" {
         task["orientation"] = json!({"rpy": seeds["AS"]["ee_target_rpy"], "tolerance": 0.01});
     }
-    Some(json!({
+    json!({
         "format": "gcs-planner/problem@1", "dimension": 7,
         "subgraphs": [{"name": "start", "order": 0, "regions": [{"point": seeds["RB"]["q"]}]}, free,
                       {"name": "goal", "order": 0, "regions": [{"point": seeds["AS"]["q"]}]}],
         "connections": [{"from": "start", "to": "free", "zero_derivatives": 2}, {"from": "free", "to": "goal", "zero_derivatives": 2}],
         "source": "start", "target": "goal", "solver": tour["solver"],
         "robot": {"urdf": repo("urdf/iiwa14.urdf"), "scene": repo("config/iiwa_scene.json"), "task_space": [task]}
-    }))
+    })
 }
 
 #[test]
 fn iiwa_task_space_goal_jointly_or_through_ik() {
-    let (Some(ik), Some(joint)) = (iiwa_to_task_goal("ik"), iiwa_to_task_goal("task")) else {
-        eprintln!("skipped: ../shared not found");
-        return;
-    };
+    let (ik, joint) = (iiwa_to_task_goal("ik"), iiwa_to_task_goal("task"));
     let dir = tempdir("task");
     let mut costs = Vec::new();
     for (name, v) in [("ik", ik), ("task", joint)] {
@@ -319,10 +314,7 @@ fn task_space_speed_and_acceleration_bounds_hold_where_asked() {
 /// Thesis 4.3.2: a fallen bin on the tour's path that the regions don't know.
 #[test]
 fn iiwa_tour_clears_a_fallen_bin_by_minimum_distance_alone() {
-    let Ok(text) = std::fs::read_to_string(repo("../shared/benchmarks/iiwa_tour_ngcs.json")) else {
-        eprintln!("skipped: ../shared/benchmarks not found");
-        return;
-    };
+    let text = data("benchmarks/iiwa_tour_ngcs.json");
     let dir = tempdir("fallen");
     let mut scene: Value =
         serde_json::from_str(&std::fs::read_to_string(repo("config/iiwa_scene.json")).unwrap()).unwrap();

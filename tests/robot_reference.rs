@@ -1,4 +1,4 @@
-//! The iiwa model against Drake's reference values (`../shared/data/iiwa/drake_reference.json`,
+//! The iiwa model against Drake's reference values (`tests/data/iiwa/drake_reference.json`,
 //! pydrake 1.51.1): FK of every link and of the gripper frame, the link-7 Jacobian, collision
 //! flags and minimum signed distances on 50 configurations.
 
@@ -17,10 +17,15 @@ fn iiwa() -> RobotScene {
     RobotScene::new(model, &scene, &MeshResolver::default()).unwrap()
 }
 
-fn reference() -> Option<Value> {
-    let p = repo("../shared/data/iiwa/drake_reference.json");
-    let text = std::fs::read_to_string(&p).ok()?;
-    Some(serde_json::from_str(&text).unwrap())
+/// A JSON file of `tests/data`; panics if it is missing.
+fn data(rel: &str) -> Value {
+    let p = repo("tests/data").join(rel);
+    let text = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("test data {}: {e}", p.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn reference() -> Value {
+    data("iiwa/drake_reference.json")
 }
 
 fn vec3(v: &Value) -> Vector3<f64> {
@@ -49,9 +54,8 @@ fn filtering_matches_drakes_checked_pairs() {
         s.pairs.iter().filter(|p| !p.self_pair).map(|p| s.bodies[p.a].name.as_str()).collect();
     assert!(!scene_bodies.contains("iiwa_link_0"));
     assert_eq!(scene_bodies.len(), 8);
-    let Ok(text) = std::fs::read_to_string(repo("../shared/data/iiwa/scene.json")) else { return };
-    let shared: Value = serde_json::from_str(&text).unwrap();
-    let mut expected: Vec<(String, String)> = shared["collision_filtering"]["self_collision_checked_pairs"]
+    let drake = data("iiwa/scene.json");
+    let mut expected: Vec<(String, String)> = drake["collision_filtering"]["self_collision_checked_pairs"]
         .as_array()
         .unwrap()
         .iter()
@@ -73,10 +77,7 @@ fn filtering_matches_drakes_checked_pairs() {
 
 #[test]
 fn kinematics_match_drake_to_1e9() {
-    let Some(r) = reference() else {
-        eprintln!("skipped: ../shared/data/iiwa/drake_reference.json not found");
-        return;
-    };
+    let r = reference();
     let s = iiwa();
     let m = &s.model;
     let link7 = m.link("iiwa_link_7").unwrap();
@@ -116,10 +117,7 @@ fn kinematics_match_drake_to_1e9() {
 
 #[test]
 fn collision_flags_and_signed_distances_match_drake() {
-    let Some(r) = reference() else {
-        eprintln!("skipped: ../shared/data/iiwa/drake_reference.json not found");
-        return;
-    };
+    let r = reference();
     let s = iiwa();
     let mut worst: f64 = 0.0;
     for c in r["configurations"].as_array().unwrap() {

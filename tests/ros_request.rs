@@ -18,11 +18,8 @@ fn here(p: &str) -> PathBuf {
 
 #[test]
 fn the_iiwa_tour_as_a_five_goal_request_matches_the_benchmark() {
-    let bench = here("../shared/benchmarks/iiwa_tour_ngcs.json");
-    if !bench.exists() {
-        eprintln!("skipping: {} not found", bench.display());
-        return;
-    }
+    let bench = here("tests/data/benchmarks/iiwa_tour_ngcs.json");
+    assert!(bench.is_file(), "test data {} is missing", bench.display());
     let tour = read_problem_file(&bench).expect("benchmark");
     let point = |s: &ConvexSet| match s {
         ConvexSet::Point(p) => p.iter().copied().collect::<Vec<f64>>(),
