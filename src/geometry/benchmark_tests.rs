@@ -1,22 +1,16 @@
-//! Cross-checks against the shared benchmark data and Drake's answers (tests only).
-//! Each test is skipped, with a message, when `../shared` (or `$GCS_SHARED_DIR`) is absent.
+//! Cross-checks against the benchmark problems and Drake's answers in `tests/data` (tests only).
+//! A missing file fails the test.
 
 use super::*;
 use nalgebra::{DMatrix, DVector};
 use serde_json::Value;
 use std::time::Instant;
 
-fn load(rel: &str) -> Option<Value> {
-    let dir = std::env::var("GCS_SHARED_DIR")
-        .unwrap_or_else(|_| format!("{}/../shared", env!("CARGO_MANIFEST_DIR")));
-    let path = format!("{dir}/{rel}");
-    match std::fs::read_to_string(&path) {
-        Ok(s) => Some(serde_json::from_str(&s).expect("benchmark JSON parses")),
-        Err(e) => {
-            eprintln!("skipped: {path}: {e}");
-            None
-        }
-    }
+/// A JSON file of `tests/data`; panics if it is missing.
+fn load(rel: &str) -> Value {
+    let path = format!("{}/tests/data/{rel}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("test data {path}: {e}"));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
 fn vec_of(v: &Value) -> Vec<f64> {
@@ -35,19 +29,16 @@ fn hpoly(a: &Value, b: &Value) -> HPolytope {
 }
 
 /// The 12 free regions of the 2-D benchmark as vertex lists.
-fn regions_2d() -> Option<Vec<VPolytope>> {
-    let p = load("benchmarks/2d_gcs.json")?;
-    let main = p["subgraphs"].as_array()?.iter().find(|s| s["name"] == "main")?;
-    Some(
-        main["regions"].as_array()?.iter().map(|r| VPolytope::new(points(&r["vertices"])).unwrap()).collect(),
-    )
+fn regions_2d() -> Vec<VPolytope> {
+    let p = load("benchmarks/2d_gcs.json");
+    let main = p["subgraphs"].as_array().expect("subgraphs").iter().find(|s| s["name"] == "main");
+    let regions = main.expect("a subgraph named main")["regions"].as_array().expect("regions");
+    regions.iter().map(|r| VPolytope::new(points(&r["vertices"])).unwrap()).collect()
 }
 
 #[test]
 fn hulls_of_2d_benchmark_match_drake() {
-    let (Some(regions), Some(anchor)) = (regions_2d(), load("anchors/drake_2d_benchmark.json")) else {
-        return;
-    };
+    let (regions, anchor) = (regions_2d(), load("anchors/drake_2d_benchmark.json"));
     let drake = anchor["free_regions"].as_array().unwrap();
     assert_eq!(regions.len(), 12);
     assert_eq!(drake.len(), 12);
@@ -70,7 +61,7 @@ fn hulls_of_2d_benchmark_match_drake() {
 
 #[test]
 fn edges_of_2d_benchmark_match_drake() {
-    let Some(regions) = regions_2d() else { return };
+    let regions = regions_2d();
     let sets: Vec<ConvexSet> =
         regions.iter().map(|v| ConvexSet::HPolytope(v.to_hpolytope().unwrap())).collect();
     let pairs = intersecting_pairs(&sets, 1e-6).unwrap();
@@ -89,9 +80,7 @@ fn edges_of_2d_benchmark_match_drake() {
 
 #[test]
 fn edges_of_7d_boxes_match_drake() {
-    let Some(anchor) = load("anchors/drake_2d_benchmark.json") else {
-        return;
-    };
+    let anchor = load("anchors/drake_2d_benchmark.json");
     let boxes: Vec<AxisBox> = anchor["synthetic_7d"]["boxes"]
         .as_array()
         .unwrap()
@@ -111,9 +100,7 @@ fn edges_of_7d_boxes_match_drake() {
 
 #[test]
 fn iiwa_regions_are_bounded_and_nonempty() {
-    let Some(p) = load("benchmarks/iiwa_tour_gcs.json") else {
-        return;
-    };
+    let p = load("benchmarks/iiwa_tour_gcs.json");
     for (k, r) in p["subgraphs"][1]["regions"].as_array().unwrap().iter().enumerate() {
         let h = hpoly(&r["A"], &r["b"]);
         assert_eq!(h.dim(), 7);
@@ -128,11 +115,9 @@ fn iiwa_regions_are_bounded_and_nonempty() {
 /// Timing of the 7-D intersection test on the IIWA IRIS regions; run with
 /// `cargo test --release --lib geometry::benchmark_tests::iiwa -- --ignored --nocapture`.
 #[test]
-#[ignore]
+#[ignore = "a timing report, not a check; run by hand"]
 fn iiwa_intersection_timing() {
-    let Some(p) = load("benchmarks/iiwa_tour_gcs.json") else {
-        return;
-    };
+    let p = load("benchmarks/iiwa_tour_gcs.json");
     let sets: Vec<ConvexSet> = p["subgraphs"][1]["regions"]
         .as_array()
         .unwrap()
