@@ -5,7 +5,7 @@ Usage:
   python3 benches/compare_drake.py [FILE.json ...] [--only NAME ...] [--reps 3] [--rounds 1] [--all]
                                    [--drake-only | --ours-only] [--ours PATH] [--json OUT.json]
 
-With no FILE it runs every *.json in ../shared/benchmarks (relative to the repository) plus the grids
+With no FILE it runs every *.json in tests/data/benchmarks plus the grids
 of benches/make_grid.py written to a temporary directory. By default problems with solver.nonlinear
 true are skipped (--all includes them).
 
@@ -41,7 +41,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
-DEFAULT_BENCH_DIR = os.path.normpath(os.path.join(REPO, "..", "shared", "benchmarks"))
+DEFAULT_BENCH_DIR = os.path.join(REPO, "tests", "data", "benchmarks")
 FORMAT = "gcs-planner/problem@1"
 
 
@@ -601,7 +601,7 @@ def table(rows):
 
 def main(argv):
     ap = argparse.ArgumentParser(description="Compare gcs-planner with Drake's GcsTrajectoryOptimization.")
-    ap.add_argument("files", nargs="*", help="problem files (default: ../shared/benchmarks/*.json + grids)")
+    ap.add_argument("files", nargs="*", help="problem files (default: tests/data/benchmarks/*.json + grids)")
     ap.add_argument("--only", nargs="+", metavar="NAME", help="run only these problems (file stems)")
     ap.add_argument("--reps", type=int, default=3, help="repetitions, median reported (default 3)")
     ap.add_argument("--rounds", type=int, default=1,

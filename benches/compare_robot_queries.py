@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Compare collision checking and signed-distance queries of gcs-planner with Drake for the KUKA
-iiwa14 + welded WSG-50 gripper in the shelves/bins scene (../shared/data/iiwa).
+iiwa14 + welded WSG-50 gripper in the shelves/bins scene (tests/data/iiwa, urdf/).
 
 Usage:
   python3 benches/compare_robot_queries.py [--random 1000] [--seed 0] [--reps 5] [--data DIR]
@@ -56,7 +56,7 @@ import xml.etree.ElementTree as ET
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
-DEFAULT_DATA = os.path.normpath(os.path.join(REPO, "..", "shared", "data", "iiwa"))
+DEFAULT_DATA = os.path.join(REPO, "tests", "data", "iiwa")
 JOINTS = [f"iiwa_joint_{i}" for i in range(1, 8)]
 # Relative to REPO (the binary runs with cwd=REPO).
 OURS_URDF = "urdf/iiwa14.urdf"
@@ -141,7 +141,7 @@ class DrakeScene:
 
         with open(os.path.join(data_dir, "scene.json")) as f:
             scene = json.load(f)
-        with open(os.path.join(data_dir, "iiwa14.urdf")) as f:
+        with open(os.path.join(REPO, "urdf", "iiwa14.urdf")) as f:
             urdf = f.read()
         urdf, n_visual = re.subn(r"<visual\b.*?</visual>", "", urdf, flags=re.S)
         self.notes = [f"{n_visual} <visual> elements stripped from iiwa14.urdf"]
@@ -510,7 +510,7 @@ def main(argv):
 
     with open(os.path.join(args.data, "drake_reference.json")) as f:
         reference = json.load(f)["configurations"]
-    lower, upper = urdf_limits(os.path.join(args.data, "iiwa14.urdf"))
+    lower, upper = urdf_limits(os.path.join(REPO, "urdf", "iiwa14.urdf"))
     names, qs = make_configs(reference, lower, upper, args.random, args.seed)
     workdir = tempfile.mkdtemp(prefix="gcs-robot-queries-")
     configs_path = os.path.abspath(args.write_configs) if args.write_configs else \

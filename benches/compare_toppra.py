@@ -5,7 +5,7 @@ Usage:
   python3 benches/compare_toppra.py [PROBLEM.json] [--per-segment 100] [--amax 1] [--vmax V]
                                     [--reps 3] [--ours PATH] [--json OUT.json]
 
-PROBLEM defaults to ../shared/benchmarks/2d_gcs.json relative to the repository (found from this
+PROBLEM defaults to tests/data/benchmarks/2d_gcs.json in the repository (found from this
 script's location). The script
 
 1. creates, if missing, a venv at ${GCS_TOPPRA_VENV:-~/.cache/gcs-planner/toppra-venv} with
@@ -38,7 +38,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
-DEFAULT_PROBLEM = os.path.normpath(os.path.join(REPO, "..", "shared", "benchmarks", "2d_gcs.json"))
+DEFAULT_PROBLEM = os.path.join(REPO, "tests", "data", "benchmarks", "2d_gcs.json")
 DEFAULT_VENV = os.path.join(os.path.expanduser("~"), ".cache", "gcs-planner", "toppra-venv")
 TOPPRA_PIP_SPEC = os.environ.get("GCS_TOPPRA_PIP_SPEC", "toppra==0.6.10")
 # GCS + TOPP on 2d_gcs in the thesis (toppra 0.6.10, |v| <= 2, |a| <= 1 per axis).

@@ -3,7 +3,7 @@
 
 Usage: python3 examples/iiwa_experiments.py [--out DIR] [--only NAME ...]
 
-Builds problem files from ../shared/benchmarks/iiwa_tour_{gcs,ngcs}.json with a `robot` section
+Builds problem files from tests/data/benchmarks/iiwa_tour_{gcs,ngcs}.json with a `robot` section
 (urdf/iiwa14.urdf, config/iiwa_scene.json) and runs `target/release/gcs-planner plan` on:
   tour_gcs        convex GCS tour (velocity limits only), regions alone
   tour_ngcs       NGCS tour (velocity + acceleration limits, C2), regions alone
@@ -29,7 +29,7 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
-BENCH = os.path.normpath(os.path.join(REPO, "..", "shared", "benchmarks"))
+BENCH = os.path.join(REPO, "tests", "data", "benchmarks")
 BIN = os.path.join(REPO, "target", "release", "gcs-planner")
 ACC = [8.57, 8.57, 8.74, 11.36, 12.23, 15.72, 15.72]
 

@@ -9,7 +9,7 @@
 2. `regions check` with N (default 10,000) fresh samples per region and 10,000 collision-free
    samples for coverage, for our regions and for the 9 shipped IRIS regions
    (config/iiwa_regions.json), side by side.
-3. The 5-waypoint NGCS tour (../shared/benchmarks/iiwa_tour_ngcs.json) with every leg's regions
+3. The 5-waypoint NGCS tour (tests/data/benchmarks/iiwa_tour_ngcs.json) with every leg's regions
    replaced by ours: regions alone, and with robot.min_distance 0.05 m; the shipped regions as
    the reference. Success, duration, solve time, clearance at 1 ms samples.
 Needs `cargo build --release` first.
@@ -27,7 +27,7 @@ REPO = os.path.dirname(HERE)
 BIN = os.path.join(REPO, "target", "release", "gcs-planner")
 CONFIG = os.path.join(REPO, "config", "iiwa_regions_build.yaml")
 SHIPPED = os.path.join(REPO, "config", "iiwa_regions.json")
-TOUR = os.path.normpath(os.path.join(REPO, "..", "shared", "benchmarks", "iiwa_tour_ngcs.json"))
+TOUR = os.path.join(REPO, "tests", "data", "benchmarks", "iiwa_tour_ngcs.json")
 
 
 def timed(cmd):

@@ -5,10 +5,10 @@
 #   4.2    UAV in a building: |a| ≤ 10 m/s², C⁴, with and without a snap regularization
 # Each case writes its trajectory, an SVG (scene for 2-D, velocity/acceleration profiles for all)
 # into OUT (default target/thesis), and a table of durations and costs goes to stdout.
-# Usage: examples/thesis_comparison.sh [OUT]   (reads ../shared/benchmarks)
+# Usage: examples/thesis_comparison.sh [OUT]   (reads tests/data/benchmarks)
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
-bench="${GCS_BENCHMARKS:-$here/../shared/benchmarks}"
+bench="${GCS_BENCHMARKS:-$here/tests/data/benchmarks}"
 out="${1:-$here/target/thesis}"
 mkdir -p "$out"
 cargo build --release --quiet --manifest-path "$here/Cargo.toml"

@@ -49,7 +49,7 @@ enum Command {
     },
     /// Run problems and print a table of status, cost, duration and times.
     Bench {
-        /// Problem files or directories of them (default: ../shared/benchmarks).
+        /// Problem files or directories of them (default: the bundled tests/data/benchmarks).
         paths: Vec<PathBuf>,
         /// Repetitions per problem; the median time is reported.
         #[arg(long, default_value_t = 3)]

@@ -1,6 +1,6 @@
 //! End-to-end tests of the `gcs-planner` binary: exit codes, the one-line error on stderr, the
 //! files written by `plan` (trajectory, SVG, CSV) and its summary line on success, `check`,
-//! `--strict` (`shared/design/problem-format.md`, "Exit codes and errors"), and negative
+//! `--strict` (`tests/data/design/problem-format.md`, "Exit codes and errors"), and negative
 //! numbers in comma-separated option values.
 //!
 //! Every test runs the real binary on files in its own scratch directory under the system

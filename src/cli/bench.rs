@@ -5,7 +5,7 @@ use gcs_planner::trajopt::{plan, PlanResult, PlannerSettings};
 use std::path::{Path, PathBuf};
 
 fn collect(paths: &[PathBuf]) -> Vec<PathBuf> {
-    let default = [PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/benchmarks"))];
+    let default = [PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/benchmarks"))];
     let roots = if paths.is_empty() { &default[..] } else { paths };
     let mut files = Vec::new();
     for r in roots {
