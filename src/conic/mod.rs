@@ -7,9 +7,7 @@
 //! 10⁵ rows costs a few milliseconds.
 
 mod program;
-mod reuse;
 mod solve;
 
 pub use program::{ConicProgram, Term, Var};
-pub use reuse::SolverReuse;
 pub use solve::{AbortFlag, ConicSettings, ConicSolution, ConicStatus};

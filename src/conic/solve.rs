@@ -1,7 +1,6 @@
 //! Assembly into CSC and the Clarabel call.
 
 use super::program::{ConeKind, ConicProgram};
-use super::reuse::{Data, SolverReuse};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -254,22 +253,11 @@ impl ConicProgram {
         Ok(())
     }
 
-    /// Solves the program with Clarabel (direct LDLᵀ by qdldl).
+    /// Solves the program with Clarabel (direct LDLᵀ by qdldl). Without iterative refinement
+    /// (`refinement_max_iter` 0), a solve that fails or reaches the iteration limit is repeated
+    /// once with it.
     pub fn solve(&self, settings: &ConicSettings) -> ConicSolution {
-        self.solve_with(settings, None)
-    }
-
-    /// Like [`solve`](Self::solve), with a solver kept in `reuse` when one of the last programs
-    /// solved there had this one's sparsity pattern (see [`SolverReuse`]); the solver used is
-    /// kept there afterwards. Clarabel's presolve is off for these solves (it could change the
-    /// pattern); it only drops rows with constants beyond 1e20, which the crate's programs do
-    /// not have (infinite bounds are never added).
-    pub fn solve_reusing(&self, settings: &ConicSettings, reuse: &mut SolverReuse) -> ConicSolution {
-        self.solve_with(settings, Some(reuse))
-    }
-
-    fn solve_with(&self, settings: &ConicSettings, mut reuse: Option<&mut SolverReuse>) -> ConicSolution {
-        let first = self.solve_once(settings, reuse.as_deref_mut());
+        let first = self.solve_once(settings);
         let retry = settings.refinement_max_iter == 0
             && matches!(first.status, ConicStatus::Failed | ConicStatus::IterationLimit);
         if !retry {
@@ -280,8 +268,7 @@ impl ConicProgram {
             detail = first.detail.as_str(),
             "conic solve without refinement failed; again with it"
         );
-        let mut again =
-            self.solve_once(&ConicSettings { refinement_max_iter: 10, ..settings.clone() }, reuse);
+        let mut again = self.solve_once(&ConicSettings { refinement_max_iter: 10, ..settings.clone() });
         again.troubled = true;
         again.solve_time_s += first.solve_time_s;
         again.assembly_time_s += first.assembly_time_s;
@@ -289,7 +276,7 @@ impl ConicProgram {
         again
     }
 
-    fn solve_once(&self, settings: &ConicSettings, mut reuse: Option<&mut SolverReuse>) -> ConicSolution {
+    fn solve_once(&self, settings: &ConicSettings) -> ConicSolution {
         let t0 = Instant::now();
         let n = self.n_vars;
         let m = self.k.len();
@@ -328,7 +315,6 @@ impl ConicProgram {
             .time_limit(settings.time_limit_s)
             .verbose(settings.verbose)
             .equilibrate_enable(settings.equilibrate)
-            .presolve_enable(reuse.is_none())
             .direct_solve_method("qdldl".to_string())
             .max_threads(1)
             .iterative_refinement_enable(settings.refinement_max_iter > 0)
@@ -340,12 +326,7 @@ impl ConicProgram {
             Ok(s) => s,
             Err(e) => return fail(format!("bad solver settings: {e}"), assembly),
         };
-        let data = Data { p: &p, q: &self.q, a: &a, b: &b, cones: &cones };
-        let solver = match reuse.as_deref_mut() {
-            Some(r) => r.solver(&data, cl_settings),
-            None => DefaultSolver::new(&p, &self.q, &a, &b, &cones, cl_settings).map_err(|e| e.to_string()),
-        };
-        let mut solver = match solver {
+        let mut solver = match DefaultSolver::new(&p, &self.q, &a, &b, &cones, cl_settings) {
             Ok(s) => s,
             Err(e) => return fail(format!("solver setup: {e}"), assembly),
         };
@@ -384,9 +365,6 @@ impl ConicProgram {
             assembly_time_s: assembly,
             troubled: sol.status != SolverStatus::Solved,
         };
-        if let Some(r) = reuse {
-            r.keep(solver, &cones);
-        }
         out
     }
 

@@ -4,7 +4,7 @@
 //! steps are accepted when the merit `f + μ·Σ viol` drops by a fair share of what the model
 //! predicted, and the penalty μ grows until the violation is within tolerance.
 
-use crate::conic::{ConicProgram, ConicSettings, ConicSolution, ConicStatus, SolverReuse, Var};
+use crate::conic::{ConicProgram, ConicSettings, ConicSolution, ConicStatus, Var};
 use std::time::Instant;
 
 /// Whether a linearized row is an equality `g = 0` or an inequality `g ≤ 0`.
@@ -154,10 +154,6 @@ pub struct ScpSettings {
     /// Loosest tolerance of an inexact model (default 1e-4; looser models give steps poor
     /// enough to cost extra convex solves).
     pub subproblem_tol_max: f64,
-    /// Keep the Clarabel solvers of the run's last four model sparsity patterns for later models
-    /// of the same pattern (default true; see [`SolverReuse`]): the results are bit for bit
-    /// those of a new solver per model, without its ordering and symbolic factorization.
-    pub reuse_solvers: bool,
     /// Settings of every convex subproblem (default tolerances 1e-9, no iterative refinement
     /// until a subproblem is troubled — reduced accuracy or solved only on the repeat with
     /// refinement —, then refinement for the rest of the run, since most subproblems need none
@@ -187,7 +183,6 @@ impl Default for ScpSettings {
             tail_proximal: 0.0,
             subproblem_tol_per_violation: 1e-2,
             subproblem_tol_max: 1e-4,
-            reuse_solvers: true,
             conic: ConicSettings {
                 tol_gap_abs: 1e-9,
                 tol_gap_rel: 1e-9,
@@ -236,8 +231,6 @@ pub struct ScpResult {
     pub penalty: f64,
     /// Interior-point iterations over all subproblems.
     pub conic_iterations: u32,
-    /// Subproblems solved by the kept solver (see [`ScpSettings::reuse_solvers`]).
-    pub solvers_reused: usize,
 }
 
 impl ScpResult {
@@ -287,13 +280,7 @@ struct ModelParams<'a> {
     settings: &'a ConicSettings,
 }
 
-fn solve_model(
-    p: &impl NonlinearProgram,
-    x: &[f64],
-    ev: &Eval,
-    m: &ModelParams,
-    reuse: &mut SolverReuse,
-) -> Option<Step> {
+fn solve_model(p: &impl NonlinearProgram, x: &[f64], ev: &Eval, m: &ModelParams) -> Option<Step> {
     let ModelParams { trust, mu, prox, settings } = *m;
     let n = p.num_vars();
     let mut prog = ConicProgram::new();
@@ -312,7 +299,7 @@ fn solve_model(
             prog.add_objective_offset(w * x[j] * x[j]);
         }
     }
-    let sol = solve_model_program(&prog, settings, reuse)?;
+    let sol = solve_model_program(&prog, settings)?;
     let xn = sol.x[first..first + n].to_vec();
     let model_violation: f64 = ev
         .rows
@@ -358,12 +345,8 @@ fn add_penalized_rows(prog: &mut ConicProgram, rows: &[LinearizedRow], x: &[f64]
 }
 
 /// Solves a model (once more with looser tolerances on numerical trouble); none unsolved.
-fn solve_model_program(
-    prog: &ConicProgram,
-    settings: &ConicSettings,
-    reuse: &mut SolverReuse,
-) -> Option<ConicSolution> {
-    let mut sol = prog.solve_reusing(settings, reuse);
+fn solve_model_program(prog: &ConicProgram, settings: &ConicSettings) -> Option<ConicSolution> {
+    let mut sol = prog.solve(settings);
     if matches!(sol.status, ConicStatus::Failed | ConicStatus::IterationLimit) {
         // Numerical trouble (short segments make rows of very different sizes): once more
         // with 100× looser tolerances before the trust region is shrunk.
@@ -373,7 +356,7 @@ fn solve_model_program(
             tol_feas: settings.tol_feas * 100.0,
             ..settings.clone()
         };
-        sol = prog.solve_reusing(&loose, reuse);
+        sol = prog.solve(&loose);
     }
     tracing::trace!(
         vars = prog.num_vars(),
@@ -405,11 +388,10 @@ fn solve_lazily(
     ev: &Eval,
     m: &ModelParams,
     iterations: &mut usize,
-    reuse: &mut SolverReuse,
 ) -> Option<Step> {
     let (mut its, mut troubled) = (0, false);
     for round in 0..10 {
-        let step = solve_model(p, x, ev, m, reuse)?;
+        let step = solve_model(p, x, ev, m)?;
         its += step.conic_iterations;
         troubled |= step.troubled;
         if round == 9 || !p.add_violated(&step.x) {
@@ -486,8 +468,6 @@ struct Run<'a, P> {
     tail: bool,
     /// Convex models in a row that could not be solved.
     failures: usize,
-    /// The Clarabel solvers of the run's recent model patterns.
-    reuse: SolverReuse,
 }
 
 impl<'a, P: NonlinearProgram> Run<'a, P> {
@@ -512,7 +492,6 @@ impl<'a, P: NonlinearProgram> Run<'a, P> {
             troubled: false,
             tail: false,
             failures: 0,
-            reuse: SolverReuse::new(s.reuse_solvers),
         };
         run.note_feasible();
         run
@@ -551,9 +530,7 @@ impl<'a, P: NonlinearProgram> Run<'a, P> {
         self.iterations += 1;
         let conic = self.conic_settings();
         let params = ModelParams { trust: self.trust, mu: self.mu, prox, settings: &conic };
-        let Some(step) =
-            solve_lazily(self.p, &self.x, &self.ev, &params, &mut self.iterations, &mut self.reuse)
-        else {
+        let Some(step) = solve_lazily(self.p, &self.x, &self.ev, &params, &mut self.iterations) else {
             self.troubled = true;
             self.failures += 1;
             self.trust *= s.trust_shrink;
@@ -603,9 +580,7 @@ impl<'a, P: NonlinearProgram> Run<'a, P> {
             // value at the trial point pulls the step back onto curved constraints.
             let shifted = shift_rows(&self.ev, &evn, &self.x, &xn);
             self.iterations += 1;
-            if let Some(c) =
-                solve_lazily(self.p, &self.x, &shifted, params, &mut self.iterations, &mut self.reuse)
-            {
+            if let Some(c) = solve_lazily(self.p, &self.x, &shifted, params, &mut self.iterations) {
                 self.conic_iterations += c.conic_iterations;
                 self.troubled |= c.troubled;
                 let xc = c.x;
@@ -682,7 +657,7 @@ impl<'a, P: NonlinearProgram> Run<'a, P> {
     }
 
     fn finish(self, status: ScpStatus) -> ScpResult {
-        tracing::debug!(reused = self.reuse.reused, fresh = self.reuse.fresh, ?status, "scp solvers");
+        tracing::debug!(?status, iterations = self.iterations, "scp ends");
         let (x, objective, violation) = match (status, self.best) {
             (ScpStatus::Converged, _) | (_, None) => (self.x, self.ev.objective, self.ev.max_violation),
             (_, Some(b)) => b,
@@ -695,7 +670,6 @@ impl<'a, P: NonlinearProgram> Run<'a, P> {
             iterations: self.iterations,
             penalty: self.mu,
             conic_iterations: self.conic_iterations,
-            solvers_reused: self.reuse.reused,
         }
     }
 }
@@ -765,21 +739,6 @@ mod tests {
         assert!((a.objective - b.objective).abs() < 1e-7, "{} vs {}", a.objective, b.objective);
     }
 
-    #[test]
-    fn a_kept_solver_changes_no_bit_of_the_run() {
-        let on = ScpSettings { tail_proximal: 0.1, ..ScpSettings::default() };
-        let off = ScpSettings { reuse_solvers: false, ..on.clone() };
-        let (a, b) = (solve_scp(&mut Circle, &[-1.0, 0.3], &on), solve_scp(&mut Circle, &[-1.0, 0.3], &off));
-        assert!(a.solvers_reused > 0, "the models share a pattern: {a:?}");
-        assert_eq!(b.solvers_reused, 0);
-        assert_eq!(
-            (a.status, a.iterations, a.conic_iterations),
-            (b.status, b.iterations, b.conic_iterations)
-        );
-        assert_eq!(a.x, b.x);
-        assert_eq!(a.objective.to_bits(), b.objective.to_bits());
-    }
-
     /// min x over [−10, 10], no nonconvex rows: flat but for its slope, like a settled tail.
     struct Slope;
 
@@ -809,9 +768,9 @@ mod tests {
         let (x, conic) = ([3.0], ScpSettings::default().conic);
         let ev = evaluate(&Slope, &x);
         let model = |prox| ModelParams { trust: 1.0, mu: 1.0, prox, settings: &conic };
-        let with = solve_model(&Slope, &x, &ev, &model(0.5), &mut SolverReuse::default()).expect("solved");
+        let with = solve_model(&Slope, &x, &ev, &model(0.5)).expect("solved");
         assert!((with.x[0] - (3.0 - 4.0)).abs() < 1e-6, "{:?}", with.x);
-        let without = solve_model(&Slope, &x, &ev, &model(0.0), &mut SolverReuse::default()).expect("solved");
+        let without = solve_model(&Slope, &x, &ev, &model(0.0)).expect("solved");
         assert!((without.x[0] + 10.0).abs() < 1e-6, "{:?}", without.x);
     }
 
