@@ -204,8 +204,14 @@ pub fn grow_region(
         };
         out.checks += 1;
         let t0 = std::time::Instant::now();
-        let (p, certified) =
-            separate(checker, &domain, &ellipsoid, &anchor, seed, settings, stream, &mut out)?;
+        let (p, certified) = separate(
+            checker,
+            &domain,
+            Around { ellipsoid: &ellipsoid, anchor: &anchor, seed },
+            settings,
+            stream,
+            &mut out,
+        )?;
         let t_separate = t0.elapsed().as_secs_f64();
         out.polytope = p;
         out.certified = certified;
@@ -255,19 +261,25 @@ pub fn grow_region(
     Ok(out)
 }
 
-/// One separation phase from `domain` around `ellipsoid`; returns the polytope and whether
+/// Where a separation phase grows: around `ellipsoid`, from `anchor` (inside the region and
+/// collision-free) and the region's `seed`.
+struct Around<'a> {
+    ellipsoid: &'a Ellipsoid,
+    anchor: &'a DVector<f64>,
+    seed: &'a DVector<f64>,
+}
+
+/// One separation phase from `domain` `around` its centre; returns the polytope and whether
 /// its last test passed.
-#[allow(clippy::too_many_arguments)]
 fn separate(
     checker: &dyn CollisionChecker,
     domain: &HPolytope,
-    ellipsoid: &Ellipsoid,
-    anchor: &DVector<f64>,
-    seed: &DVector<f64>,
+    around: Around,
     settings: &IrisZoSettings,
     stream: u64,
     out: &mut GrownRegion,
 ) -> Result<(HPolytope, bool), RegionError> {
+    let Around { ellipsoid, anchor, seed } = around;
     let n = seed.len();
     let mut rows: Vec<(DVector<f64>, f64)> =
         (0..domain.num_faces()).map(|i| (domain.a.row(i).transpose(), domain.b[i])).collect();
