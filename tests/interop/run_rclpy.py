@@ -1,0 +1,166 @@
+"""The node from real rclpy over rmw_fastrtps_cpp (ROS 2 Jazzy's default middleware).
+
+Run confined to loopback (launch_scripts/netns.sh) with the environment that
+launch_scripts/install_ros.sh prints. Starts the node on config/iiwa.yaml with
+`service_mapping: enhanced` (the Fast DDS framing), then:
+  - plans AS -> CS and the tour AS -> TS -> CS -> LB -> RB -> AS, and checks each trajectory
+    independently against the URDF: start and goals reached, times increasing, positions within
+    the joint limits, velocities within the velocity limits (by finite differences too);
+  - receives the same trajectory on /gcs_planner/trajectory;
+  - sends a NaN goal and expects INVALID_GOAL_CONSTRAINTS (-16) with a message, and then that
+    the node still serves.
+Prints one line per check and `N passed, M failed`; exits 1 on a failure.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from gcs_planner_msgs.msg import JointGoal
+from gcs_planner_msgs.srv import PlanTrajectory
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+NAMES = [f"iiwa_joint_{i}" for i in range(1, 8)]
+results = []
+
+
+def check(name, ok, detail=""):
+    results.append(ok)
+    print(f"{'PASS' if ok else 'FAIL'} {name}{': ' + detail if detail else ''}", flush=True)
+
+
+def urdf_limits():
+    """(lower, upper, velocity) of each joint, read from the URDF."""
+    root = ET.parse(os.path.join(REPO, "urdf", "iiwa14.urdf")).getroot()
+    limits = {}
+    for joint in root.iter("joint"):
+        lim = joint.find("limit")
+        if lim is not None and joint.get("name") in NAMES:
+            limits[joint.get("name")] = tuple(float(lim.get(k)) for k in ("lower", "upper", "velocity"))
+    return [limits[n] for n in NAMES]
+
+
+def enhanced_config(tmp):
+    """config/iiwa.yaml with the Fast DDS service framing and absolute paths."""
+    text = open(os.path.join(REPO, "config", "iiwa.yaml")).read()
+    text = re.sub(r"^service_mapping:\s*\S+", "service_mapping: enhanced", text, flags=re.M)
+    key = r"^(\s*(?:regions_file|robot_description_file|scene_file):\s*)(?!/)(\S+)"
+    text = re.sub(key, lambda m: m.group(1) + os.path.join(REPO, "config", m.group(2)), text, flags=re.M)
+    path = os.path.join(tmp, "iiwa_enhanced.yaml")
+    open(path, "w").write(text)
+    return path
+
+
+def t_of(p):
+    return p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec
+
+
+def check_trajectory(name, traj, start, goals, limits):
+    pts = traj.points
+    check(f"{name}: joint names", list(traj.joint_names) == NAMES, str(list(traj.joint_names)))
+    check(f"{name}: points", len(pts) >= 2, f"{len(pts)} points")
+    if len(pts) < 2:
+        return
+    times = [t_of(p) for p in pts]
+    check(f"{name}: times increase", all(b > a for a, b in zip(times, times[1:])), f"T = {times[-1]:.3f} s")
+    first = max(abs(a - b) for a, b in zip(pts[0].positions, start))
+    check(f"{name}: starts at the start", first < 1e-6, f"{first:.2e} rad")
+    last = max(abs(a - b) for a, b in zip(pts[-1].positions, goals[-1]))
+    check(f"{name}: ends at the goal", last < 1e-6, f"{last:.2e} rad")
+    for g in goals[:-1]:
+        near = min(max(abs(a - b) for a, b in zip(p.positions, g)) for p in pts)
+        check(f"{name}: passes a waypoint", near < 1e-3, f"closest sample {near:.2e} rad")
+    eps = 1e-6
+    bad_q = [(i, j) for i, p in enumerate(pts) for j, (lo, hi, _) in enumerate(limits)
+             if not lo - eps <= p.positions[j] <= hi + eps]
+    check(f"{name}: positions within joint limits", not bad_q, str(bad_q[:3]))
+    worst_v = max(abs(p.velocities[j]) / limits[j][2] for p in pts for j in range(7))
+    check(f"{name}: velocities within limits", worst_v <= 1 + 1e-6, f"worst {worst_v:.4f} of the limit")
+    # Independently of the sampled velocities: finite differences of the positions.
+    worst_fd = max(abs(b.positions[j] - a.positions[j]) / (t_of(b) - t_of(a)) / limits[j][2]
+                   for a, b in zip(pts, pts[1:]) for j in range(7))
+    check(f"{name}: finite-difference speeds within limits", worst_fd <= 1 + 1e-3, f"worst {worst_fd:.4f}")
+
+
+def request(start, goals):
+    req = PlanTrajectory.Request()
+    req.joint_names = NAMES
+    req.start = JointState(name=NAMES, position=list(start))
+    req.goals = [JointGoal(positions=list(g), stop=True) for g in goals]
+    req.time_weight, req.path_length_weight, req.smoothness_weight = -1.0, -1.0, -1.0
+    return req
+
+
+def call(node, client, req, timeout):
+    fut = client.call_async(req)
+    rclpy.spin_until_future_complete(node, fut, timeout_sec=timeout)
+    return fut.result()
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--node", required=True, help="the gcs-planner binary")
+    args = ap.parse_args()
+    milestones = json.load(open(os.path.join(REPO, "tests", "data", "iiwa", "milestones.json")))
+    q = {k: v["q"] for k, v in milestones["milestones_iris_seeds"].items()}
+    limits = urdf_limits()
+    with tempfile.TemporaryDirectory() as tmp:
+        log = open(os.path.join(tmp, "node.log"), "w")
+        proc = subprocess.Popen([args.node, "node", "--config", enhanced_config(tmp)], stdout=log, stderr=log)
+        try:
+            rclpy.init()
+            node = Node("gcs_planner_rclpy_test")
+            client = node.create_client(PlanTrajectory, "/gcs_planner/plan")
+            received = []
+            qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+            node.create_subscription(JointTrajectory, "/gcs_planner/trajectory", received.append, qos)
+            check("service visible", client.wait_for_service(timeout_sec=30.0))
+            start, goal = q["AS"], q["CS"]
+            r = call(node, client, request(start, [goal]), 60.0)
+            check("AS -> CS answered", r is not None)
+            if r is not None:
+                check("AS -> CS solved", r.error_code == 1, f"{r.error_code}: {r.message}")
+                check_trajectory("AS -> CS", r.trajectory, start, [goal], limits)
+                deadline = time.time() + 10.0
+                while not received and time.time() < deadline:
+                    rclpy.spin_once(node, timeout_sec=0.1)
+                same = bool(received) and [list(p.positions) for p in received[-1].points] == \
+                    [list(p.positions) for p in r.trajectory.points]
+                check("the trajectory topic carries the plan", same, f"{len(received)} message(s)")
+            tour = [q[k] for k in ("TS", "CS", "LB", "RB", "AS")]
+            r = call(node, client, request(start, tour), 90.0)
+            check("tour answered", r is not None)
+            if r is not None:
+                check("tour solved", r.error_code == 1, f"{r.error_code}: {r.message}")
+                check_trajectory("tour", r.trajectory, start, tour, limits)
+            nan_goal = list(goal)
+            nan_goal[2] = math.nan
+            r = call(node, client, request(start, [nan_goal]), 30.0)
+            check("NaN goal refused", r is not None and r.error_code == -16 and bool(r.message),
+                  "" if r is None else f"{r.error_code}: {r.message}")
+            r = call(node, client, request(start, [goal]), 60.0)
+            check("still serving after the refusal", r is not None and r.error_code == 1)
+            node.destroy_node()
+            rclpy.shutdown()
+        finally:
+            proc.terminate()
+            proc.wait(timeout=10)
+    failed = results.count(False)
+    print(f"{len(results) - failed} passed, {failed} failed", flush=True)
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()
