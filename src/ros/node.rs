@@ -188,6 +188,9 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
             warn!("trajectory publish failed: {e:?}");
         }
     };
+    // SIGTERM (systemd, launch, `kill`) ends the node as Ctrl-C does: the node leaves DDS cleanly.
+    let mut terminate = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
+        .map_err(|e| NodeError::Ros(format!("SIGTERM handler: {e}")))?;
     loop {
         tokio::select! {
             Some(msg) = desc_stream.next() => match msg {
@@ -300,7 +303,11 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
             },
             _ = tick.tick() => publish_status(&state),
             _ = tokio::signal::ctrl_c() => {
-                info!("shutting down");
+                info!("SIGINT: shutting down");
+                return Ok(());
+            }
+            _ = terminate.recv() => {
+                info!("SIGTERM: shutting down");
                 return Ok(());
             }
         }

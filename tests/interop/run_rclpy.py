@@ -8,7 +8,8 @@ launch_scripts/install_ros.sh prints. Starts the node on config/iiwa.yaml with
     the joint limits, velocities within the velocity limits (by finite differences too);
   - receives the same trajectory on /gcs_planner/trajectory;
   - sends a NaN goal and expects INVALID_GOAL_CONSTRAINTS (-16) with a message, and then that
-    the node still serves.
+    the node still serves;
+  - sends SIGTERM and expects the node to exit 0 and log it.
 Prints one line per check and `N passed, M failed`; exits 1 on a failure.
 """
 import argparse
@@ -16,6 +17,7 @@ import json
 import math
 import os
 import re
+import signal
 import subprocess
 import sys
 import tempfile
@@ -117,7 +119,8 @@ def main():
     limits = urdf_limits()
     with tempfile.TemporaryDirectory() as tmp:
         log = open(os.path.join(tmp, "node.log"), "w")
-        proc = subprocess.Popen([args.node, "node", "--config", enhanced_config(tmp)], stdout=log, stderr=log)
+        env = dict(os.environ, RUST_LOG="warn,gcs_planner=info")
+        proc = subprocess.Popen([args.node, "node", "--config", enhanced_config(tmp)], stdout=log, stderr=log, env=env)
         try:
             rclpy.init()
             node = Node("gcs_planner_rclpy_test")
@@ -152,11 +155,23 @@ def main():
                   "" if r is None else f"{r.error_code}: {r.message}")
             r = call(node, client, request(start, [goal]), 60.0)
             check("still serving after the refusal", r is not None and r.error_code == 1)
+            # SIGTERM ends the node as Ctrl-C does.
+            proc.send_signal(signal.SIGTERM)
+            t0 = time.time()
+            try:
+                code = proc.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                code = None
+            check("SIGTERM ends the node", code == 0, f"exit {code} after {time.time() - t0:.2f} s")
+            log.flush()
+            said = "SIGTERM: shutting down" in open(log.name).read()
+            check("the node logs the SIGTERM", said)
             node.destroy_node()
             rclpy.shutdown()
         finally:
-            proc.terminate()
-            proc.wait(timeout=10)
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait(timeout=10)
     failed = results.count(False)
     print(f"{len(results) - failed} passed, {failed} failed", flush=True)
     sys.exit(1 if failed else 0)
