@@ -79,9 +79,9 @@ fn a_goal_no_region_holds_gets_a_grown_region_and_is_planned() {
         request_id: "far".into(),
         start: JointState { name: names, position: vec![0.0, 0.3], ..JointState::default() },
         goals: vec![JointGoal { positions: goal.clone(), stop: true, ..JointGoal::default() }],
-        time_weight: -1.0,
-        path_length_weight: -1.0,
-        smoothness_weight: -1.0,
+        time_weight: 0.0,
+        path_length_weight: 0.0,
+        smoothness_weight: 0.0,
         ..PlanTrajectoryRequest::default()
     };
     let refused = state.prepare(&req, &cfg).expect_err("no region holds the goal");

@@ -83,9 +83,9 @@ fn planned_tour() -> (NodeConfig, State, PlanContext, Trajectory, PlanTrajectory
         request_id: "tour".into(),
         start: JointState { name: names.clone(), position: AS.to_vec(), ..JointState::default() },
         goals: vec![goal(&CS), goal(&LB), goal(&AS)],
-        time_weight: -1.0,
-        path_length_weight: -1.0,
-        smoothness_weight: -1.0,
+        time_weight: 0.0,
+        path_length_weight: 0.0,
+        smoothness_weight: 0.0,
         ..PlanTrajectoryRequest::default()
     };
     let ctx = state.context(&cfg).expect("context");

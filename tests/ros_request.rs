@@ -47,9 +47,9 @@ fn the_iiwa_tour_as_a_five_goal_request_matches_the_benchmark() {
         request_id: "tour".into(),
         start: JointState { name: limits.names.clone(), position: start, ..Default::default() },
         goals,
-        time_weight: -1.0,
-        path_length_weight: -1.0,
-        smoothness_weight: -1.0,
+        time_weight: 0.0,
+        path_length_weight: 0.0,
+        smoothness_weight: 0.0,
         ..Default::default()
     };
     let q0 = start_configuration(&req, None, &limits).expect("start");

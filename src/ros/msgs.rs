@@ -174,11 +174,11 @@ pub struct PlanTrajectoryRequest {
     pub velocity_scaling: f64,
     /// Scaling of the acceleration limits in (0, 1]; 0 means 1.
     pub acceleration_scaling: f64,
-    /// Weight of the duration, 1/s (negative: the node's default).
+    /// Weight of the duration, 1/s (0: the node's default; negative: off).
     pub time_weight: f64,
-    /// Weight of the path length, 1/rad (negative: the node's default).
+    /// Weight of the path length, 1/rad (0: the node's default; negative: off).
     pub path_length_weight: f64,
-    /// Weight of the smoothness regularization (negative: the node's default).
+    /// Weight of the smoothness regularization (0: the node's default; negative: off).
     pub smoothness_weight: f64,
     /// Planning budget (zero: the node's default).
     pub allowed_planning_time: Duration,

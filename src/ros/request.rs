@@ -257,12 +257,13 @@ fn scaling(v: f64, what: &str) -> Result<f64, Rejection> {
     }
 }
 
-/// A weight: negative or NaN-free; negative means `default`.
+/// A weight as requested: 0 (a field left unset) means `default`, a negative value switches the
+/// cost off (weight 0), a positive one is the weight.
 fn weight(v: f64, default: f64, what: &str) -> Result<f64, Rejection> {
     if !v.is_finite() {
         return Err(reject(codes::INVALID_GOAL_CONSTRAINTS, format!("{what} = {v} is not a finite number")));
     }
-    Ok(if v < 0.0 { default } else { v })
+    Ok(if v == 0.0 { default } else { v.max(0.0) })
 }
 
 /// The planning problem of `req` from configuration `start` (at rest) among `regions`.

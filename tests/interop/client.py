@@ -256,8 +256,8 @@ class Client:
                      start_names: Optional[Sequence[str]] = None,
                      joint_names: Sequence[str] = (), request_id: str = "",
                      velocity_scaling: float = 0.0, acceleration_scaling: float = 0.0,
-                     time_weight: float = -1.0, path_length_weight: float = -1.0,
-                     smoothness_weight: float = -1.0,
+                     time_weight: float = 0.0, path_length_weight: float = 0.0,
+                     smoothness_weight: float = 0.0,
                      allowed_planning_time: float = 0.0) -> "T.PlanTrajectory_Request":
         """A PlanTrajectory request (header not yet set). Goals are joint vectors (point goals;
         all stop=False but the last, which the node always stops at) or JointGoal structs."""
@@ -315,8 +315,8 @@ class Client:
         return self.wait_response(seq, max(0.0, timeout_s - (time.monotonic() - t0)))
 
     def call_plan(self, goals, start=None, start_names=None, joint_names=(), request_id="",
-                  velocity_scaling=0.0, acceleration_scaling=0.0, time_weight=-1.0,
-                  path_length_weight=-1.0, smoothness_weight=-1.0, allowed_planning_time=0.0,
+                  velocity_scaling=0.0, acceleration_scaling=0.0, time_weight=0.0,
+                  path_length_weight=0.0, smoothness_weight=0.0, allowed_planning_time=0.0,
                   timeout_s: float = 60.0,
                   discovery_timeout_s: float = 10.0) -> "T.PlanTrajectory_Response":
         req = self.make_request(goals, start=start, start_names=start_names,

@@ -267,9 +267,9 @@ class PlanTrajectory_Request(IdlStruct, typename="gcs_planner_msgs::srv::dds_::P
     goals: sequence[JointGoal] = field(default_factory=list)
     velocity_scaling: float64 = 0.0
     acceleration_scaling: float64 = 0.0
-    time_weight: float64 = -1.0
-    path_length_weight: float64 = -1.0
-    smoothness_weight: float64 = -1.0
+    time_weight: float64 = 0.0
+    path_length_weight: float64 = 0.0
+    smoothness_weight: float64 = 0.0
     allowed_planning_time: Duration = field(default_factory=Duration)
 
 

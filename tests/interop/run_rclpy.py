@@ -96,12 +96,20 @@ def check_trajectory(name, traj, start, goals, limits):
 
 
 def request(start, goals):
+    """Start, joint names and goals; every other field left at its ROS default."""
     req = PlanTrajectory.Request()
     req.joint_names = NAMES
     req.start = JointState(name=NAMES, position=list(start))
     req.goals = [JointGoal(positions=list(g), stop=True) for g in goals]
-    req.time_weight, req.path_length_weight, req.smoothness_weight = -1.0, -1.0, -1.0
     return req
+
+
+def planner_defaults():
+    """The `planner:` weights of config/iiwa.yaml, as written there."""
+    text = open(os.path.join(REPO, "config", "iiwa.yaml")).read()
+    section = text.split("\nplanner:", 1)[1]
+    value = lambda key: float(re.search(rf"^\s+{key}:\s*([-0-9.e]+)", section, re.M).group(1))
+    return value("time_weight"), value("path_length_weight"), value("smoothness_weight")
 
 
 def call(node, client, req, timeout):
@@ -148,6 +156,25 @@ def main():
             if r is not None:
                 check("tour solved", r.error_code == 1, f"{r.error_code}: {r.message}")
                 check_trajectory("tour", r.trajectory, start, tour, limits)
+            # Only goals set (start from /joint_states, every weight, scaling and time at its ROS
+            # default): the same plan as with the node's defaults written out.
+            js = node.create_publisher(JointState, "/joint_states", 10)
+            only = PlanTrajectory.Request()
+            only.goals = [JointGoal(positions=list(goal), stop=True)]
+            for _ in range(20):
+                js.publish(JointState(name=NAMES, position=list(start)))
+                rclpy.spin_once(node, timeout_sec=0.05)
+            bare = call(node, client, only, 60.0)
+            full = request(start, [goal])
+            full.time_weight, full.path_length_weight, full.smoothness_weight = planner_defaults()
+            full.velocity_scaling = full.acceleration_scaling = 1.0
+            written = call(node, client, full, 60.0)
+            same = bare is not None and written is not None and bare.error_code == written.error_code == 1 \
+                and abs(bare.cost - written.cost) <= 1e-9 * written.cost \
+                and bare.duration == written.duration
+            check("a request with only goals plans with the node's defaults", same,
+                  "" if bare is None or written is None else
+                  f"{bare.error_code}/{written.error_code}, cost {bare.cost:.6f} vs {written.cost:.6f}")
             nan_goal = list(goal)
             nan_goal[2] = math.nan
             r = call(node, client, request(start, [nan_goal]), 30.0)

@@ -35,9 +35,9 @@ fn request(goals: Vec<JointGoal>) -> PlanTrajectoryRequest {
         request_id: "t1".into(),
         start: state(&["x", "y"], &[0.2, 0.2]),
         goals,
-        time_weight: -1.0,
-        path_length_weight: -1.0,
-        smoothness_weight: -1.0,
+        time_weight: 0.0,
+        path_length_weight: 0.0,
+        smoothness_weight: 0.0,
         ..Default::default()
     }
 }
@@ -156,4 +156,13 @@ fn a_box_goal_is_reached_inside_the_box() {
     assert_eq!(r.error_code, codes::SUCCESS, "{}", r.message);
     let last = r.trajectory.points.last().expect("points");
     assert!(last.positions[0] >= 4.6 - 1e-6 && last.positions[1] >= 4.4 - 1e-6);
+}
+
+#[test]
+fn a_zero_weight_is_the_default_and_a_negative_one_switches_the_cost_off() {
+    assert_eq!(weight(0.0, 3.0, "w"), Ok(3.0));
+    assert_eq!(weight(2.5, 3.0, "w"), Ok(2.5));
+    assert_eq!(weight(-1.0, 3.0, "w"), Ok(0.0));
+    let e = weight(f64::NAN, 3.0, "time_weight").expect_err("NaN");
+    assert_eq!(e.code, codes::INVALID_GOAL_CONSTRAINTS);
 }
