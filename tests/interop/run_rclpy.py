@@ -9,6 +9,7 @@ launch_scripts/install_ros.sh prints. Starts the node on config/iiwa.yaml with
   - receives the same trajectory on /gcs_planner/trajectory;
   - sends a NaN goal and expects INVALID_GOAL_CONSTRAINTS (-16) with a message, and then that
     the node still serves;
+  - runs examples/rclpy_plan.py (the README's example) against it;
   - sends SIGTERM and expects the node to exit 0 and log it.
 Prints one line per check and `N passed, M failed`; exits 1 on a failure.
 """
@@ -182,6 +183,12 @@ def main():
                   "" if r is None else f"{r.error_code}: {r.message}")
             r = call(node, client, request(start, [goal]), 60.0)
             check("still serving after the refusal", r is not None and r.error_code == 1)
+            # The README's example, as a user runs it.
+            example = subprocess.run([sys.executable, os.path.join(REPO, "examples", "rclpy_plan.py")],
+                                     capture_output=True, text=True, timeout=120)
+            line = example.stdout.strip().splitlines()[-1:] or [example.stderr.strip()[-300:]]
+            check("examples/rclpy_plan.py plans", example.returncode == 0 and line[0].startswith("error_code 1 "),
+                  line[0])
             # SIGTERM ends the node as Ctrl-C does.
             proc.send_signal(signal.SIGTERM)
             t0 = time.time()
