@@ -2,7 +2,7 @@
 node_name: gcs_planner
 robot_description_file: ../urdf/iiwa14.urdf   # used until /robot_description arrives
 regions_file: iiwa_regions.json
-service_mapping: cyclone                      # cyclone (rmw_cyclonedds) | enhanced (rmw_fastrtps) | basic
+service_mapping: enhanced                     # enhanced (rmw_fastrtps, Jazzy's default) | cyclone (rmw_cyclonedds) | basic
 trajectory_period_s: 0.01
 trajectory_max_points: 200                    # messages stay < 64 KiB (RustDDS -> Cyclone limit, measured)
 joint_states_topic: /joint_states

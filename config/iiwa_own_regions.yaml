@@ -7,7 +7,7 @@ node_name: gcs_planner
 robot_description_file: ../urdf/iiwa14.urdf
 regions_build: iiwa_regions_build.yaml
 scene_file: iiwa_scene.json
-service_mapping: cyclone
+service_mapping: enhanced
 trajectory_period_s: 0.01
 trajectory_max_points: 200
 planner:

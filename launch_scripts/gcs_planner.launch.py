@@ -1,12 +1,12 @@
-"""ROS 2 launch file for users with a ROS 2 installation (not used by the tests: ROS 2 itself is
-not installable on the development machines). Starts the gcs-planner node on a configuration:
+"""ROS 2 launch file for users with a ROS 2 installation (the tests start the node directly).
+Starts the gcs-planner node on a configuration:
 
     ros2 launch launch_scripts/gcs_planner.launch.py config:=/path/to/config.yaml
 
 Build the node first (`cargo build --release`) and the interfaces (`colcon build` with the
 `msg/` package `gcs_planner_msgs` in the workspace) so that rclpy clients can call
-/gcs_planner/plan. The node speaks rmw_cyclonedds's service framing by default
-(`service_mapping` in the configuration): run clients with RMW_IMPLEMENTATION=rmw_cyclonedds_cpp.
+/gcs_planner/plan. The node speaks rmw_fastrtps_cpp's service framing (Jazzy's default) unless
+the configuration says `service_mapping: cyclone`, for clients on rmw_cyclonedds_cpp.
 """
 import os
 

@@ -88,10 +88,10 @@ struct ObstacleFile {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Mapping {
-    /// rmw_cyclonedds (the default).
-    #[default]
+    /// rmw_cyclonedds.
     Cyclone,
-    /// rmw_fastrtps.
+    /// rmw_fastrtps_cpp, ROS 2 Jazzy's default middleware (the default).
+    #[default]
     Enhanced,
     /// RTI Connext basic.
     Basic,
@@ -353,7 +353,7 @@ mod tests {
         assert_eq!(c.node_name, "gcs_planner");
         assert!(matches!(&c.regions, RegionSource::File(p) if p.exists()), "{:?}", c.regions);
         assert!(c.robot_description_file.as_ref().is_some_and(|p| p.exists()));
-        assert_eq!(c.service_mapping, Mapping::Cyclone);
+        assert_eq!(c.service_mapping, Mapping::Enhanced);
     }
 
     #[test]

@@ -122,7 +122,8 @@ def main():
     cfg = os.path.join(tmp, "node.yaml")
     with open(cfg, "w") as f:
         # No robot_description_file: the URDF must come over /robot_description.
-        f.write("node_name: gcs_planner\nregions_file: %s\ntrajectory_period_s: 0.01\n"
+        # The Cyclone binding speaks rmw_cyclonedds's service framing.
+        f.write("node_name: gcs_planner\nregions_file: %s\ntrajectory_period_s: 0.01\nservice_mapping: cyclone\n"
                 % os.path.join(REPO, "config", "iiwa_regions.json"))
     client = Client()
     with open(os.path.join(REPO, "urdf", "iiwa14.urdf")) as f:

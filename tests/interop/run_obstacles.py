@@ -176,6 +176,7 @@ def main():
     cfg = os.path.join(tmp, "node.yaml")
     with open(cfg, "w") as f:
         f.write("node_name: gcs_planner\nregions_file: %s\nscene_file: %s\ntrajectory_period_s: 0.01\n"
+                "service_mapping: cyclone\n"
                 "obstacles: {min_distance_m: %g, latency_s: 1.0, coalesce_s: 0.05, check_dt_s: 0.005}\n"
                 % (os.path.join(REPO, "config", "iiwa_regions.json"),
                    os.path.join(REPO, "config", "iiwa_scene.json"), MIN_DISTANCE))

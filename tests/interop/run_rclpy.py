@@ -1,15 +1,15 @@
 """The node from real rclpy over rmw_fastrtps_cpp (ROS 2 Jazzy's default middleware).
 
 Run confined to loopback (launch_scripts/netns.sh) with the environment that
-launch_scripts/install_ros.sh prints. Starts the node on config/iiwa.yaml with
-`service_mapping: enhanced` (the Fast DDS framing), then:
+launch_scripts/install_ros.sh prints. Starts the node on the bundled config/iiwa.yaml, unchanged,
+then:
   - plans AS -> CS and the tour AS -> TS -> CS -> LB -> RB -> AS, and checks each trajectory
     independently against the URDF: start and goals reached, times increasing, positions within
     the joint limits, velocities within the velocity limits (by finite differences too);
   - receives the same trajectory on /gcs_planner/trajectory;
   - sends a NaN goal and expects INVALID_GOAL_CONSTRAINTS (-16) with a message, and then that
     the node still serves;
-  - runs examples/rclpy_plan.py (the README's example) against it;
+  - runs examples/rclpy_plan.py (the README's example) and the demo client against it;
   - sends SIGTERM and expects the node to exit 0 and log it.
 Prints one line per check and `N passed, M failed`; exits 1 on a failure.
 """
@@ -52,17 +52,6 @@ def urdf_limits():
         if lim is not None and joint.get("name") in NAMES:
             limits[joint.get("name")] = tuple(float(lim.get(k)) for k in ("lower", "upper", "velocity"))
     return [limits[n] for n in NAMES]
-
-
-def enhanced_config(tmp):
-    """config/iiwa.yaml with the Fast DDS service framing and absolute paths."""
-    text = open(os.path.join(REPO, "config", "iiwa.yaml")).read()
-    text = re.sub(r"^service_mapping:\s*\S+", "service_mapping: enhanced", text, flags=re.M)
-    key = r"^(\s*(?:regions_file|robot_description_file|scene_file):\s*)(?!/)(\S+)"
-    text = re.sub(key, lambda m: m.group(1) + os.path.join(REPO, "config", m.group(2)), text, flags=re.M)
-    path = os.path.join(tmp, "iiwa_enhanced.yaml")
-    open(path, "w").write(text)
-    return path
 
 
 def t_of(p):
@@ -129,7 +118,8 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         log = open(os.path.join(tmp, "node.log"), "w")
         env = dict(os.environ, RUST_LOG="warn,gcs_planner=info")
-        proc = subprocess.Popen([args.node, "node", "--config", enhanced_config(tmp)], stdout=log, stderr=log, env=env)
+        bundled = os.path.join(REPO, "config", "iiwa.yaml")
+        proc = subprocess.Popen([args.node, "node", "--config", bundled], stdout=log, stderr=log, env=env)
         try:
             rclpy.init()
             node = Node("gcs_planner_rclpy_test")
@@ -189,6 +179,14 @@ def main():
             line = example.stdout.strip().splitlines()[-1:] or [example.stderr.strip()[-300:]]
             check("examples/rclpy_plan.py plans", example.returncode == 0 and line[0].startswith("error_code 1 "),
                   line[0])
+            # The demo client (launch_scripts/demo.sh runs it), as a user runs it.
+            demo = subprocess.run([sys.executable, os.path.join(REPO, "launch_scripts", "demo_tour.py")],
+                                  capture_output=True, text=True, timeout=150)
+            try:
+                answer = json.loads(demo.stdout)
+            except ValueError:
+                answer = {"error_code": None, "message": demo.stderr.strip()[-300:]}
+            check("launch_scripts/demo_tour.py plans the tour", answer["error_code"] == 1, answer["message"])
             # SIGTERM ends the node as Ctrl-C does.
             proc.send_signal(signal.SIGTERM)
             t0 = time.time()
