@@ -67,7 +67,7 @@ fn a_goal_no_region_holds_gets_a_grown_region_and_is_planned() {
     // ... and clear of the boxes by 0.03 m (the goal must keep min_distance).
     state.refresh_setup();
     let setup = state.setup.clone().expect("the boxes as minimum-distance obstacles");
-    let clear = |q: &DVector<f64>| setup.clearance(q.as_slice()).map_or(f64::INFINITY, |d| d.distance);
+    let clear = |q: &DVector<f64>| setup.clearance(q.as_slice()).unwrap_or(f64::INFINITY);
     let goal: Vec<f64> = (1..=30)
         .map(|k| &home + (&up - &home) * (t_out + 0.01 * k as f64).min(1.0))
         .find(|q| clear(q) >= 0.03)
@@ -115,7 +115,6 @@ fn a_goal_no_region_holds_gets_a_grown_region_and_is_planned() {
     let clearance = (0..=1000)
         .map(|k| traj.start_time() + traj.duration() * k as f64 / 1000.0)
         .filter_map(|t| setup.clearance(traj.position(t).unwrap().as_slice()))
-        .map(|d| d.distance)
         .fold(f64::INFINITY, f64::min);
     assert!(clearance >= cfg.obstacles.min_distance_m, "clearance {clearance} ({report})");
     // The grown region was saved: the next start loads it.

@@ -52,22 +52,13 @@ fn result() -> PlanResult {
         relaxation_cost: Some(3.0),
         path: vec![(1, 0), (1, 1)],
         candidates: vec![
-            Candidate {
-                path: vec![(1, 0), (1, 1)],
-                cost: Some(3.5),
-                status: CandidateStatus::Solved(PathSource::Rounded),
-                detail: String::new(),
-                stage: None,
-                time_s: 0.01,
-            },
-            Candidate {
-                path: vec![(1, 1)],
-                cost: None,
-                status: CandidateStatus::Infeasible,
-                detail: String::new(),
-                stage: None,
-                time_s: 0.02,
-            },
+            Candidate::new(
+                vec![(1, 0), (1, 1)],
+                Some(3.5),
+                CandidateStatus::Solved(PathSource::Rounded),
+                0.01,
+            ),
+            Candidate::new(vec![(1, 1)], None, CandidateStatus::Infeasible, 0.02),
         ],
         timing: Timing {
             total: 0.1,

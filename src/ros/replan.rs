@@ -60,11 +60,11 @@ pub fn clearance_along(
         let Some(q) = traj.position(t) else { continue };
         let Some(d) = setup.clearance(q.as_slice()) else { continue };
         let c = out.get_or_insert(Clearance { min_m: f64::INFINITY, at_s: t, first_below_s: None });
-        if d.distance < c.min_m {
-            c.min_m = d.distance;
+        if d < c.min_m {
+            c.min_m = d;
             c.at_s = t;
         }
-        if d.distance < threshold_m && c.first_below_s.is_none() {
+        if d < threshold_m && c.first_below_s.is_none() {
             c.first_below_s = Some(t);
         }
     }

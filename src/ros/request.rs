@@ -194,7 +194,7 @@ pub fn check_clearance(problem: &Problem) -> Result<(), Rejection> {
         _ => None,
     });
     for (i, q) in points {
-        let Some(d) = robot.clearance(q.as_slice()).filter(|d| d.distance < d_min) else { continue };
+        let Some(d) = robot.closest(q.as_slice()).filter(|d| d.distance < d_min) else { continue };
         let (a, b) = d.names;
         let (code, what) = if i == problem.source {
             (codes::START_STATE_INVALID, "start".to_string())

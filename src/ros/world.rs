@@ -112,17 +112,14 @@ impl CollisionWorld {
         scene.obstacles.extend(self.objects.obstacles());
         let robot = RobotScene::new(self.model.clone(), &scene, &self.meshes).map_err(|e| e.to_string())?;
         Ok(Some(Arc::new(RobotSetup {
-            body: Arc::new(robot),
             // Planned to 5 % more at the samples, so that min_distance holds between them too
             // (the dense samples alone still leave small dips).
             min_distance: Some(self.min_distance_m * PLAN_MARGIN),
-            self_collision: false,
             influence_m: self.influence_m,
             check_dt_s: self.check_dt_s,
             // The node promises min_distance along the whole trajectory, not only at samples.
             dense_fraction: 1.0,
-            tasks: Vec::new(),
-            released: Vec::new(),
+            ..RobotSetup::new(Arc::new(robot))
         })))
     }
 }

@@ -239,7 +239,7 @@ impl<'m> PathProgram<'m> {
             for i in 0..=n {
                 let s = i as f64 / n as f64;
                 let q = DistanceTerm::new(l, s).point(x);
-                let d = robot.clearance(q.as_slice()).map_or(f64::INFINITY, |d| d.distance);
+                let d = robot.clearance(q.as_slice()).unwrap_or(f64::INFINITY);
                 if d < robot.dense_fraction * d_min {
                     worst = Some(worst.map_or((d, s), |w| if d < w.0 { (d, s) } else { w }));
                 } else if let Some((_, s_worst)) = worst.take() {

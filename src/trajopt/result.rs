@@ -51,6 +51,11 @@ pub struct Candidate {
 }
 
 impl Candidate {
+    /// A candidate of no stage and no detail.
+    pub fn new(path: Vec<RegionRef>, cost: Option<f64>, status: CandidateStatus, time_s: f64) -> Self {
+        Candidate { path, cost, status, detail: String::new(), stage: None, time_s }
+    }
+
     /// The status line for people and trajectory files: status, detail, stage.
     pub fn describe(&self) -> String {
         let mut out = self.status.to_string();

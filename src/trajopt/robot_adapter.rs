@@ -3,8 +3,14 @@
 
 use super::robot_body::{Closest, CoordinateInfo, Frame, FrameMotion, RobotBody};
 use super::rows::DistanceSample;
-use crate::robot::{fk, solve_ik, RobotScene};
+use crate::robot::{fk, solve_ik, PairDistance, RobotScene};
 use nalgebra::{DVector, Rotation3, Vector3};
+
+/// The closest checked pair of `scene` at `q` (self pairs only with `self_collision`).
+fn closest_pair(scene: &RobotScene, q: &[f64], self_collision: bool) -> Option<PairDistance> {
+    let posed = scene.pose_unchecked(q);
+    scene.closest_of(&posed, scene.pairs.iter().filter(|p| self_collision || !p.self_pair))
+}
 
 impl RobotBody for RobotScene {
     fn coordinates(&self) -> Vec<CoordinateInfo> {
@@ -23,9 +29,12 @@ impl RobotBody for RobotScene {
         }
     }
 
-    fn clearance(&self, q: &[f64], self_collision: bool) -> Option<Closest> {
-        let posed = self.pose_unchecked(q);
-        let d = self.closest_of(&posed, self.pairs.iter().filter(|p| self_collision || !p.self_pair))?;
+    fn clearance(&self, q: &[f64], self_collision: bool) -> Option<f64> {
+        closest_pair(self, q, self_collision).map(|d| d.distance)
+    }
+
+    fn closest(&self, q: &[f64], self_collision: bool) -> Option<Closest> {
+        let d = closest_pair(self, q, self_collision)?;
         Some(Closest { distance: d.distance, names: self.pair_names(&d) })
     }
 

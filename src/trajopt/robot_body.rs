@@ -54,8 +54,12 @@ pub trait RobotBody: Send + Sync + std::fmt::Debug {
     /// than `cutoff_m` may be reported by a lower bound above `cutoff_m` with a zero gradient.
     fn distances(&self, q: &[f64], self_collision: bool, cutoff_m: f64, out: &mut Vec<DistanceSample>);
 
-    /// The exact smallest signed distance at `q` over the checked pairs.
-    fn clearance(&self, q: &[f64], self_collision: bool) -> Option<Closest>;
+    /// The exact smallest signed distance (m) at `q` over the checked pairs.
+    fn clearance(&self, q: &[f64], self_collision: bool) -> Option<f64>;
+
+    /// [`clearance`](Self::clearance) with the names of the closest pair (for messages: it
+    /// allocates them).
+    fn closest(&self, q: &[f64], self_collision: bool) -> Option<Closest>;
 
     /// The world pose of `frame` at `q`, and with `rates = (q̇, q̈)` its origin's velocity and
     /// acceleration.

@@ -55,10 +55,15 @@ impl RobotSetup {
         }
     }
 
-    /// The smallest signed distance at `q` over the checked pairs (self pairs only with
-    /// `self_collision`), exact, with the pair's names.
-    pub fn clearance(&self, q: &[f64]) -> Option<Closest> {
+    /// The smallest signed distance (m) at `q` over the checked pairs (self pairs only with
+    /// `self_collision`), exact.
+    pub fn clearance(&self, q: &[f64]) -> Option<f64> {
         self.body.clearance(q, self.self_collision)
+    }
+
+    /// [`clearance`](Self::clearance) with the closest pair's names.
+    pub fn closest(&self, q: &[f64]) -> Option<Closest> {
+        self.body.closest(q, self.self_collision)
     }
 }
 

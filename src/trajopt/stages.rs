@@ -196,14 +196,7 @@ fn candidate(tr: &Transcription, r: &Restriction, added_guess: Option<&Vec<EdgeI
         s => CandidateStatus::Failed(s),
     };
     let cost = r.solution.is_solved().then_some(r.cost);
-    Candidate {
-        path: region_path(tr, &r.vertices),
-        cost,
-        status,
-        detail: String::new(),
-        stage: None,
-        time_s: r.time_s,
-    }
+    Candidate::new(region_path(tr, &r.vertices), cost, status, r.time_s)
 }
 
 /// Restrict: solves the convex restriction of every drawn path (reusing those solved beside
@@ -231,13 +224,9 @@ pub fn restrict(
         .filter(|(_, r)| r.solution.is_solved())
         .min_by(|a, b| a.1.cost.total_cmp(&b.1.cost))
         .map(|(i, _)| i);
-    candidates.extend(pruned.iter().map(|(p, b)| Candidate {
-        path: region_path(tr, &path_vertices(ctx.graph(), p)),
-        cost: None,
-        status: CandidateStatus::Pruned { chord_bound: *b, upper },
-        detail: String::new(),
-        stage: None,
-        time_s: 0.0,
+    candidates.extend(pruned.iter().map(|(p, b)| {
+        let status = CandidateStatus::Pruned { chord_bound: *b, upper };
+        Candidate::new(region_path(tr, &path_vertices(ctx.graph(), p)), None, status, 0.0)
     }));
     let mut out = Restricted { restrictions, candidates, best, drawn };
     if problem.solver.local_search > 0 {
@@ -258,14 +247,9 @@ fn local_search(ctx: &mut Context, out: &mut Restricted, bound: Option<&super::c
     let (improved, evaluated, skipped) =
         improve_path(ctx.graph(), ctx.active, start, ctx.problem.solver.local_search, rs, lower);
     if improved.cost < out.restrictions[i].cost {
-        out.candidates.push(Candidate {
-            path: region_path(ctx.tr, &improved.vertices),
-            cost: Some(improved.cost),
-            status: CandidateStatus::Solved(PathSource::LocalSearch { evaluated, skipped }),
-            detail: String::new(),
-            stage: None,
-            time_s: t.elapsed().as_secs_f64(),
-        });
+        let status = CandidateStatus::Solved(PathSource::LocalSearch { evaluated, skipped });
+        let path = region_path(ctx.tr, &improved.vertices);
+        out.candidates.push(Candidate::new(path, Some(improved.cost), status, t.elapsed().as_secs_f64()));
         out.restrictions[i] = improved;
     }
     ctx.timing.rounding += t.elapsed().as_secs_f64();

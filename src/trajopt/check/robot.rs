@@ -32,24 +32,24 @@ impl Checker<'_> {
         let Some(robot) = self.p.robot.clone() else { return };
         // Clearance every check_dt seconds (and at every segment end).
         let mut worst = f64::INFINITY;
-        let mut worst_at = (0.0, String::new(), String::new());
+        let mut worst_at = (0.0, DVector::zeros(0));
         for seg in &traj.segments {
             let n = ((seg.duration / robot.check_dt_s).ceil() as usize).clamp(1, 1_000_000);
             for i in 0..=n {
                 let q = seg.curve.eval(i as f64 / n as f64);
                 if let Some(d) = robot.clearance(q.as_slice()) {
-                    if d.distance < worst {
-                        worst = d.distance;
-                        let (a, b) = d.names;
-                        worst_at = (seg.t_start + seg.duration * i as f64 / n as f64, a, b);
+                    if d < worst {
+                        worst = d;
+                        worst_at = (seg.t_start + seg.duration * i as f64 / n as f64, q);
                     }
                 }
             }
         }
         if worst.is_finite() {
             self.metric_min(Metric::MinRobotDistance, worst);
-            let (t, a, b) = &worst_at;
+            let (t, q) = &worst_at;
             if worst < 0.0 {
+                let (a, b) = robot.closest(q.as_slice()).map(|c| c.names).unwrap_or_default();
                 let msg = format!("robot: {a} penetrates {b} by {:.4} m at t = {t:.3} s", -worst);
                 if robot.min_distance.is_some() {
                     self.fail(ViolationKind::RobotClearance, msg);
@@ -75,7 +75,7 @@ impl Checker<'_> {
             for i in 0..=m {
                 let q = seg.curve.eval(i as f64 / m as f64);
                 if let Some(d) = robot.clearance(q.as_slice()) {
-                    worst = worst.min(d.distance);
+                    worst = worst.min(d);
                 }
             }
         }
