@@ -17,8 +17,8 @@ pub struct PlannerSettings {
     /// The largest accepted jump of a continuous derivative at a joint, relative to
     /// `max(1, |q⁽ᴺ⁾|)` (default 5e-5, half the checker's 1e-4).
     pub continuity_tol: f64,
-    /// Worker threads for the candidates and regions of one plan (default: rayon's global
-    /// pool, one per core).
+    /// Worker threads for the candidates and regions of one plan, 1 to 1024 (default: rayon's
+    /// global pool, one per core).
     pub threads: Option<usize>,
     /// Solve the restriction (and refinement) of a path guessed through the regions' centres
     /// beside the relaxation, when there is a spare core (default true). Results are the same
@@ -43,6 +43,9 @@ impl Default for PlannerSettings {
     }
 }
 
+/// Most worker threads a plan may ask for.
+const MAX_THREADS: usize = 1024;
+
 /// An invalid [`PlannerSettings`] value.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("planner settings: {field} = {value}: {why}")]
@@ -56,8 +59,8 @@ pub struct SettingsError {
 }
 
 impl PlannerSettings {
-    /// Checks every value: tolerances finite and in (0, 1), a time limit ≥ 0, at least one
-    /// thread.
+    /// Checks every value: tolerances finite and in (0, 1), a time limit ≥ 0, 1 to 1024
+    /// threads.
     pub fn validate(&self) -> Result<(), SettingsError> {
         let bad = |field, value: String, why| Err(SettingsError { field, value, why });
         if let Some(t) = self.time_limit_s.filter(|t| t.is_nan() || *t < 0.0) {
@@ -68,8 +71,8 @@ impl PlannerSettings {
                 return bad(field, v.to_string(), "must be in (0, 1)");
             }
         }
-        if self.threads == Some(0) {
-            return bad("threads", "0".into(), "must be at least 1");
+        if let Some(n) = self.threads.filter(|n| !(1..=MAX_THREADS).contains(n)) {
+            return bad("threads", n.to_string(), "must be in 1 ..= 1024");
         }
         Ok(())
     }
@@ -88,6 +91,7 @@ mod tests {
             (PlannerSettings { violation_tol: 0.0, ..Default::default() }, "violation_tol"),
             (PlannerSettings { continuity_tol: f64::INFINITY, ..Default::default() }, "continuity_tol"),
             (PlannerSettings { threads: Some(0), ..Default::default() }, "threads"),
+            (PlannerSettings { threads: Some(1 << 30), ..Default::default() }, "threads"),
         ];
         for (s, field) in cases {
             let e = s.validate().expect_err(field);
