@@ -5,13 +5,15 @@
 //! trajectory is verified independently: a robot scene built here from the URDF, the gripper
 //! and the bin, its clearance sampled every millisecond, and the joint limits.
 
+use gcs_planner::robot::kinematics::fk;
 use gcs_planner::robot::{MeshResolver, RobotModel, RobotScene, SceneFile};
 use gcs_planner::ros::config::{read_config, NodeConfig, RegionSource};
-use gcs_planner::ros::jobs::{plan_problem, watch, PlanContext, Watch};
+use gcs_planner::ros::jobs::{clearance_failure, plan_problem, PlanContext};
 use gcs_planner::ros::msgs::{error_codes, Header, JointGoal, JointState, PlanTrajectoryRequest};
 use gcs_planner::ros::regions::read_region_file;
 use gcs_planner::ros::scene_msgs::{operation, primitive, CollisionObject, Point, Pose, SolidPrimitive};
 use gcs_planner::ros::state::State;
+use gcs_planner::ros::watch::{watch, Watch};
 use gcs_planner::ros::world::node_scene;
 use gcs_planner::trajopt::Trajectory;
 use std::path::PathBuf;
@@ -27,6 +29,44 @@ const CS: [f64; 7] = [-0.000176, 0.683028, 0.000245, -1.647823, 2.09e-05, -0.759
 const LB: [f64; 7] = [1.332666, 0.786593, 0.362338, -1.491653, -0.319251, 0.921732, 1.791190];
 const BIN_XYZ: [f64; 3] = [0.338, 0.353, 0.343];
 const BIN_SIZE: [f64; 3] = [0.2, 0.2, 0.1];
+
+/// A ball of radius `r` (m) named `id` at `xyz` (m, base frame).
+fn ball(id: &str, xyz: [f64; 3], r: f64) -> CollisionObject {
+    CollisionObject {
+        header: Header { frame_id: "base".into(), ..Header::default() },
+        pose: Pose { position: Point { x: xyz[0], y: xyz[1], z: xyz[2] }, ..Pose::default() },
+        id: id.into(),
+        primitives: vec![SolidPrimitive {
+            kind: primitive::SPHERE,
+            dimensions: vec![r],
+            ..Default::default()
+        }],
+        primitive_poses: vec![Pose::default()],
+        operation: operation::ADD,
+        ..CollisionObject::default()
+    }
+}
+
+/// Where the origin of link `link` is (m, base frame) at time `t` (s) of `traj`.
+fn link_at(urdf: &str, traj: &Trajectory, t: f64, link: &str) -> [f64; 3] {
+    let model = RobotModel::from_urdf_str(urdf).expect("urdf");
+    let q = traj.position(t).expect("inside");
+    let k = fk(&model, q.as_slice());
+    let p = k.link_poses[model.link(link).expect("link")].translation.vector;
+    [p.x, p.y, p.z]
+}
+
+/// Velocity and acceleration limits at every 1 ms sample.
+fn assert_within_limits(state: &State, traj: &Trajectory) {
+    let limits = state.limits.as_ref().unwrap();
+    for t in traj.sample_times(1e-3) {
+        let (v, a) = (traj.velocity(t).unwrap(), traj.acceleration(t).unwrap());
+        for i in 0..7 {
+            assert!(v[i].abs() <= limits.velocity[i] * (1.0 + 1e-6), "velocity of joint {i} at {t}");
+            assert!(a[i].abs() <= limits.acceleration[i] * (1.0 + 1e-6), "acceleration of joint {i} at {t}");
+        }
+    }
+}
 
 fn bin(op: u8, xyz: [f64; 3]) -> CollisionObject {
     CollisionObject {
@@ -46,10 +86,17 @@ fn bin(op: u8, xyz: [f64; 3]) -> CollisionObject {
 
 /// The robot with its gripper and the bin, built independently of the node.
 fn independent_scene(urdf: &str) -> RobotScene {
+    scene_with(
+        urdf,
+        serde_json::json!([{"name": "bin", "shape": {"box": {"size": BIN_SIZE}}, "pose": {"xyz": BIN_XYZ}}]),
+    )
+}
+
+/// The robot with its gripper and `obstacles` (scene-file JSON), built independently of the node.
+fn scene_with(urdf: &str, obstacles: serde_json::Value) -> RobotScene {
     let scene = std::fs::read_to_string(here("config/iiwa_scene.json")).expect("scene");
     let mut v: serde_json::Value = serde_json::from_str(&scene).expect("json");
-    v["obstacles"] =
-        serde_json::json!([{"name": "bin", "shape": {"box": {"size": BIN_SIZE}}, "pose": {"xyz": BIN_XYZ}}]);
+    v["obstacles"] = obstacles;
     v["allowed_collisions"] = serde_json::json!([]);
     let scene = SceneFile::parse(&v.to_string(), "test scene").expect("scene parses");
     RobotScene::new(RobotModel::from_urdf_str(urdf).expect("urdf"), &scene, &MeshResolver::default())
@@ -105,7 +152,9 @@ fn a_fallen_bin_on_the_active_trajectory_is_replanned_around() {
         before < cfg.obstacles.min_distance_m,
         "the bin must block the regions' plan (clearance {before})"
     );
-    let origin = Instant::now();
+    // The robot starts the tour in 2 s: tests share the cores, and the replan must be ready
+    // before the robot reaches its start (its speed is measured by benches/replan.sh).
+    let origin = Instant::now() + Duration::from_secs(2);
     state.activate(req, old.clone(), origin, 0);
 
     // The bin arrives; after the coalescing window the watch replans.
@@ -138,14 +187,7 @@ fn a_fallen_bin_on_the_active_trajectory_is_replanned_around() {
     eprintln!("clearance of the replanned trajectory at 1 ms samples: {after:.4} m (was {before:.4})");
     // min_distance at 1 ms samples (planned to 5 % more at the rounding's samples).
     assert!(after >= cfg.obstacles.min_distance_m, "clearance {after}");
-    let limits = state.limits.as_ref().unwrap();
-    for t in new.sample_times(1e-3) {
-        let (v, a) = (new.velocity(t).unwrap(), new.acceleration(t).unwrap());
-        for i in 0..7 {
-            assert!(v[i].abs() <= limits.velocity[i] * (1.0 + 1e-6), "velocity of joint {i} at {t}");
-            assert!(a[i].abs() <= limits.acceleration[i] * (1.0 + 1e-6), "acceleration of joint {i} at {t}");
-        }
-    }
+    assert_within_limits(&state, &new);
 
     // The new plan is active and clear of the bin; moved far away and removed, the bin
     // leaves it clear.
@@ -182,10 +224,11 @@ fn a_replan_that_cannot_succeed_leaves_the_plan_blocked_and_says_why() {
     match watch(&plan, state.setup.as_ref(), &ctx, &cfg.obstacles, None, Instant::now()) {
         Watch::Blocked(c, why) => {
             assert!(c.min_m < cfg.obstacles.min_distance_m, "{c:?}");
-            assert!(why.contains("no replan") && why.contains("pillar"), "{why}");
+            // Already within min_distance: too late for a replan, and for a stop.
+            assert!(why.contains("`pillar#0`") && why.contains("no time to stop"), "{why}");
             eprintln!("blocked: {why}");
         }
-        other => panic!("expected a failed replan, got {other:?}"),
+        other => panic!("expected a block with nothing published, got {other:?}"),
     }
     // A new request from there is refused at once, naming the pair.
     let refused = state.prepare(&plan.request, &cfg).expect_err("start within min_distance");
@@ -219,4 +262,102 @@ fn objects_that_arrive_before_the_robot_description_are_applied_when_it_comes() 
     assert!(state.pending_objects.is_empty());
     assert_eq!(state.updates, (1, 1), "{}", state.last_error);
     assert_eq!(state.objects().map(|o| o.len()), Some(1));
+}
+
+#[test]
+fn an_obstacle_reached_before_a_replan_could_start_brings_a_stop_before_it() {
+    let (cfg, mut state, ctx, old, req, urdf) = planned_tour();
+    // A 6 cm ball on link 7's path 0.7 s into the tour: reached before a replan could start
+    // (latency_s = 1 s), so the node stops along the path instead.
+    let xyz = link_at(&urdf, &old, 0.7, "iiwa_link_7");
+    let origin = Instant::now();
+    state.activate(req, old.clone(), origin, 0);
+    state.apply_object(&ball("ball", xyz, 0.06));
+    assert!(state.settle(0.0, Instant::now() + Duration::from_millis(1)));
+    let plan = state.active.clone().expect("active");
+    let w = watch(&plan, state.setup.as_ref(), &ctx, &cfg.obstacles, None, Instant::now());
+    let Watch::Stopped { trajectory: stop, from_s, rest_at_s, why, message, .. } = w else {
+        panic!("not stopped: {w:?}")
+    };
+    eprintln!("stopped from t = {from_s:.3} s, at rest at t = {rest_at_s:.3} s: {why}");
+    assert!(why.contains("before a replan could start"), "{why}");
+    assert!(rest_at_s < 0.7 && from_s < rest_at_s, "{from_s} {rest_at_s}");
+    // Checked independently: it leaves the old trajectory in its state at from_s, keeps the
+    // limits, ends at rest, and stays min_distance clear of the ball at 1 ms samples.
+    let at = |t: &Trajectory, k: usize, s: f64| t.derivative(k, s).unwrap();
+    assert!((at(&stop, 0, 0.0) - at(&old, 0, from_s)).amax() < 1e-9);
+    assert!((at(&stop, 1, 0.0) - at(&old, 1, from_s)).amax() < 1e-9);
+    assert!(at(&stop, 1, stop.end_time()).amax() < 1e-9, "at rest");
+    assert_within_limits(&state, &stop);
+    let check = scene_with(
+        &urdf,
+        serde_json::json!([{"name": "ball", "shape": {"sphere": {"radius": 0.06}}, "pose": {"xyz": xyz}}]),
+    );
+    let d = min_clearance(&check, &stop, 1e-3);
+    assert!(d >= cfg.obstacles.min_distance_m, "the stop comes within {d} m");
+    assert!(min_clearance(&check, &old, 1e-3) < 0.0, "the ball blocks the old trajectory");
+    assert_eq!(message.points.last().map(|p| p.velocities.iter().all(|v| v.abs() < 1e-9)), Some(true));
+}
+
+#[test]
+fn obstacles_that_block_nothing_are_not_replanned() {
+    let (cfg, mut state, ctx, old, req, urdf) = planned_tour();
+    state.activate(req, old.clone(), Instant::now(), 0);
+    // Balls of 5-10 cm near link 7's path, kept only where an independent check finds them
+    // at least 5 cm from the robot all along the tour, and one far away.
+    let mut placed = Vec::new();
+    let mut json = Vec::new();
+    for (k, t) in [0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0].into_iter().enumerate() {
+        let p = link_at(&urdf, &old, t, "iiwa_link_7");
+        for (dx, dy, dz) in
+            [(0.3, 0.0, 0.0), (-0.3, 0.0, 0.0), (0.0, 0.3, 0.0), (0.0, -0.3, 0.0), (0.0, 0.0, 0.3)]
+        {
+            let (xyz, r) = ([p[0] + dx, p[1] + dy, p[2] + dz], 0.05 + 0.01 * (k % 6) as f64);
+            let one =
+                serde_json::json!([{"name": "b", "shape": {"sphere": {"radius": r}}, "pose": {"xyz": xyz}}]);
+            if min_clearance(&scene_with(&urdf, one.clone()), &old, 1e-3) >= 0.05 {
+                placed.push(ball(&format!("near{k}"), xyz, r));
+                json.push(one[0].clone());
+                break;
+            }
+        }
+    }
+    assert!(placed.len() >= 4, "only {} balls near the path", placed.len());
+    placed.push(ball("far", [2.0, 2.0, 0.5], 0.2));
+    for b in &placed {
+        state.apply_object(b);
+    }
+    assert!(state.settle(0.0, Instant::now() + Duration::from_millis(1)));
+    assert_eq!(state.objects().map(|o| o.len()), Some(placed.len()));
+    let plan = state.active.clone().expect("active");
+    let w = watch(&plan, state.setup.as_ref(), &ctx, &cfg.obstacles, None, Instant::now());
+    match w {
+        Watch::Clear(Some(c)) => assert!(c.min_m >= cfg.obstacles.min_distance_m, "{c:?}"),
+        Watch::Clear(None) => {}
+        other => panic!("a replan or stop for obstacles that block nothing: {other:?}"),
+    }
+}
+
+#[test]
+fn a_plan_closer_than_min_distance_at_1_ms_samples_is_not_solved() {
+    let (mut cfg, mut state, _, old, req, _) = planned_tour();
+    // With the bin reported, plans keep 0.021 m at the rounding's samples: a node that
+    // promises 0.03 m must refuse them, while one that promises 0.02 m accepts them.
+    state.apply_object(&bin(operation::ADD, BIN_XYZ));
+    assert!(state.settle(0.0, Instant::now() + Duration::from_millis(1)));
+    let setup = state.setup.clone().expect("a setup");
+    let why = clearance_failure(&old, &setup, 0.02).expect("the old tour hits the bin");
+    assert!(why.contains("1 ms"), "{why}");
+    let problem = state.prepare(&req, &cfg).expect("a problem");
+    let ctx = state.context(&cfg).expect("context");
+    let ok = plan_problem(&req, &problem, &ctx, Header::default());
+    assert_eq!(ok.response.error_code, error_codes::SUCCESS, "{}", ok.response.message);
+    let traj = ok.trajectory.expect("solved");
+    assert!(clearance_failure(&traj, &setup, 0.02).is_none());
+    cfg.obstacles.min_distance_m = 0.03;
+    let strict = PlanContext { min_distance_m: 0.03, ..ctx };
+    let refused = plan_problem(&req, &problem, &strict, Header::default());
+    assert_eq!(refused.response.error_code, error_codes::INVALID_MOTION_PLAN, "{}", refused.response.message);
+    assert!(refused.response.message.contains("1 ms"), "{}", refused.response.message);
+    assert!(refused.trajectory.is_none());
 }

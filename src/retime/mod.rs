@@ -12,8 +12,10 @@
 //! velocities are in units/s and accelerations in units/s²; the path parameter `s` is
 //! dimensionless (one unit per segment).
 
+pub mod stop;
 pub mod toppra;
 
+pub use stop::{stop_along, Stop, StopError};
 pub use toppra::{retime, Discretization, JunctionMode, RetimeSettings, Retimed, Sample};
 
 use crate::bezier::BezierCurve;

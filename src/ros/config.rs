@@ -50,6 +50,9 @@ pub struct ObstacleSettings {
     pub latency_s: f64,
     /// Updates within this window after the first are handled together (s, default 0.05).
     pub coalesce_s: f64,
+    /// How far ahead of the check a stop starts on the trajectory, when no replan can be
+    /// published in time (s, default 0.1).
+    pub stop_latency_s: f64,
     /// The scene file's obstacles join the reported ones in the minimum-distance rows and the
     /// checks (default: with `regions_build`, whose regions are only probabilistically free;
     /// not with `regions_file`).
@@ -66,6 +69,7 @@ impl Default for ObstacleSettings {
             replan_from: ReplanFrom::Trajectory,
             latency_s: 1.0,
             coalesce_s: 0.05,
+            stop_latency_s: 0.1,
             scene_obstacles: false,
         }
     }
@@ -81,6 +85,7 @@ struct ObstacleFile {
     replan_from: Option<ReplanFrom>,
     latency_s: Option<f64>,
     coalesce_s: Option<f64>,
+    stop_latency_s: Option<f64>,
     scene_obstacles: Option<bool>,
 }
 
@@ -314,6 +319,7 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
         replan_from: of.replan_from.unwrap_or(od.replan_from),
         latency_s: nonneg("obstacles.latency_s", of.latency_s, od.latency_s)?,
         coalesce_s: nonneg("obstacles.coalesce_s", of.coalesce_s, od.coalesce_s)?,
+        stop_latency_s: nonneg("obstacles.stop_latency_s", of.stop_latency_s, od.stop_latency_s)?,
         scene_obstacles: of.scene_obstacles.unwrap_or(matches!(regions, RegionSource::Build(_))),
     };
     let mut static_transforms = BTreeMap::new();

@@ -1,12 +1,11 @@
-//! The node's blocking work, run off the message loop: planning a request, and watching the
-//! active trajectory after obstacle updates (check its clearance; replan the rest of it when
-//! an obstacle comes within `min_distance`).
+//! The node's blocking work of planning a request, run off the message loop: the problem of a
+//! request, its plan and response, and the clearance rule every trajectory with obstacles
+//! meets (`min_distance` at 1 ms samples).
 
-use super::config::{ObstacleSettings, ReplanFrom};
 use super::joints::JointLimits;
 use super::msgs::{error_codes, Header, JointState, PlanTrajectoryRequest, PlanTrajectoryResponse};
 use super::regions::RegionSet;
-use super::replan::{clearance_along, replan_request, ActivePlan, Clearance};
+use super::replan::clearance_along;
 use super::request::{
     check_clearance, point_goals, problem_for_request_from, response_for_result, start_configuration,
     start_velocity, PlannerDefaults,
@@ -16,7 +15,6 @@ use crate::trajopt::RobotSetup;
 use crate::trajopt::{plan, PlannerSettings, Problem, Trajectory};
 use nalgebra::DVector;
 use std::sync::Arc;
-use std::time::Instant;
 
 /// What planning needs besides the request.
 #[derive(Debug, Clone)]
@@ -31,6 +29,23 @@ pub struct PlanContext {
     pub period_s: f64,
     /// Most points of a trajectory message.
     pub max_points: usize,
+    /// The clearance (m) a trajectory among reported obstacles keeps at 1 ms samples
+    /// (`obstacles.min_distance_m`).
+    pub min_distance_m: f64,
+}
+
+/// Trajectories among obstacles keep `min_distance_m` at samples this far apart (s).
+pub const CLEARANCE_DT_S: f64 = 1e-3;
+
+/// Why `traj` fails the clearance rule: closer than `min_distance_m` to an obstacle of `setup`
+/// at some 1 ms sample; `None` when it keeps it.
+pub fn clearance_failure(traj: &Trajectory, setup: &RobotSetup, min_distance_m: f64) -> Option<String> {
+    let c = clearance_along(traj, setup, traj.start_time(), CLEARANCE_DT_S, min_distance_m)?;
+    c.first_below_s?;
+    Some(format!(
+        "it comes within {:.4} m of an obstacle at t = {:.3} s, closer than min_distance {min_distance_m} m at 1 ms samples",
+        c.min_m, c.at_s
+    ))
 }
 
 /// The problem of `req` from the start it names (or `latest`), with the robot among the
@@ -85,83 +100,20 @@ pub fn plan_problem(
     // Keep messages under 64 KiB (see `trajectory_max_points`).
     let duration = result.trajectory.as_ref().map_or(0.0, |t| t.duration());
     let period = ctx.period_s.max(duration / ctx.max_points as f64);
-    let response = response_for_result(req, &result, problem, &ctx.limits.names, period, header);
+    let mut response = response_for_result(req, &result, problem, &ctx.limits.names, period, header);
+    let too_close = match (&result.trajectory, &problem.robot) {
+        (Some(t), Some(setup)) if response.error_code == error_codes::SUCCESS => {
+            clearance_failure(t, setup, ctx.min_distance_m)
+        }
+        _ => None,
+    };
+    if let Some(why) = too_close {
+        response = error_response(
+            req,
+            error_codes::INVALID_MOTION_PLAN,
+            format!("the trajectory failed the check: {why}"),
+        );
+    }
     let trajectory = if response.error_code == error_codes::SUCCESS { result.trajectory } else { None };
     Planned { response, trajectory }
-}
-
-/// What watching the active trajectory found.
-#[derive(Debug, Clone)]
-pub enum Watch {
-    /// No obstacle within `min_distance` from now on (clearance `None`: no obstacles).
-    Clear(Option<Clearance>),
-    /// Blocked and not replanned (replanning off, or the trajectory ends first).
-    Blocked(Clearance, String),
-    /// Blocked and replanned from trajectory time `from_s`.
-    Replanned {
-        /// The clearance that was found.
-        clearance: Clearance,
-        /// The replan's request.
-        request: Box<PlanTrajectoryRequest>,
-        /// Its result.
-        planned: Box<Planned>,
-        /// Trajectory time of the old plan where the new one starts (s).
-        from_s: f64,
-    },
-}
-
-/// A watched trajectory is blocked below this fraction of `min_distance`.
-pub const WATCH_FRACTION: f64 = 0.95;
-
-/// Checks `plan` against `setup` from `now` on and replans it if it comes closer than
-/// [`WATCH_FRACTION`] · `min_distance` to an obstacle.
-pub fn watch(
-    plan: &ActivePlan,
-    setup: Option<&Arc<RobotSetup>>,
-    ctx: &PlanContext,
-    settings: &ObstacleSettings,
-    latest: Option<&JointState>,
-    now: Instant,
-) -> Watch {
-    let Some(setup) = setup else { return Watch::Clear(None) };
-    let elapsed = now.saturating_duration_since(plan.origin).as_secs_f64();
-    // 5 % below min_distance: a trajectory planned to min_distance may dip that little
-    // between its samples, and must not be replanned for it.
-    let threshold = WATCH_FRACTION * settings.min_distance_m;
-    let Some(c) = clearance_along(&plan.trajectory, setup, elapsed, settings.check_dt_s, threshold) else {
-        return Watch::Clear(None);
-    };
-    let Some(hit) = c.first_below_s else { return Watch::Clear(Some(c)) };
-    if !settings.replan {
-        return Watch::Blocked(c, "replanning is off".into());
-    }
-    let from_s = elapsed + settings.latency_s;
-    let state = match settings.replan_from {
-        ReplanFrom::Trajectory => None,
-        ReplanFrom::JointState => latest,
-    };
-    let Some(req) = replan_request(plan, from_s, state) else {
-        return Watch::Blocked(
-            c,
-            format!("the trajectory ends before the replan could start at t = {from_s:.3} s"),
-        );
-    };
-    let fail = |why: String| {
-        let note = if hit < from_s {
-            format!("{why} (the obstacle is reached at t = {hit:.3} s, before the replan's start)")
-        } else {
-            why
-        };
-        Watch::Blocked(c.clone(), note)
-    };
-    // The replan's request names its start: `latest` is not used.
-    let problem = match build_problem(&req, ctx, None, Some(setup)) {
-        Ok(p) => p,
-        Err(r) => return fail(format!("no replan: {}", r.message)),
-    };
-    let planned = plan_problem(&req, &problem, ctx, Header::default());
-    if planned.trajectory.is_none() {
-        return fail(format!("replan failed: {}", planned.response.message));
-    }
-    Watch::Replanned { clearance: c, request: Box::new(req), planned: Box::new(planned), from_s }
 }

@@ -7,12 +7,13 @@
 
 use super::config::{Mapping, NodeConfig, RegionSource};
 use super::grower::Grower;
-use super::jobs::{build_problem, outside_points, plan_problem, watch, PlanContext, Planned, Watch};
+use super::jobs::{build_problem, outside_points, plan_problem, PlanContext, Planned};
 use super::msgs::*;
 use super::regions::read_region_file;
 use super::response::error_response;
 use super::scene_msgs::*;
 use super::state::State;
+use super::watch::{watch, Watch};
 use super::world::node_scene;
 use futures::stream::{FuturesUnordered, StreamExt};
 use ros2_client::qos::{Durability, History, WhenFull};
@@ -402,6 +403,23 @@ fn handle_watch(
                 planned.response.planning_time,
                 if late > 0.0 { format!(", {late:.3} s after its start (late)") } else { String::new() }
             ));
+        }
+        Watch::Stopped { clearance, trajectory, mut message, from_s, rest_at_s, why } => {
+            let (origin, replans) =
+                (active.origin + std::time::Duration::from_secs_f64(from_s), active.replans + 1);
+            let request = active.request.clone();
+            message.header.stamp = wall_time_at(origin);
+            publish(*message);
+            let latency = update.map_or(0.0, |u| u.elapsed().as_secs_f64());
+            let id = state.activate(request, trajectory, origin, replans);
+            let e = format!(
+                "unsafe: plan {plan_id} comes within {:.4} m of an obstacle at t = {:.3} s and could not be replanned: {why}; \
+                 stopped: plan {id} leaves it at its t = {from_s:.3} s and is at rest at its t = {rest_at_s:.3} s, {latency:.3} s after the update",
+                clearance.min_m, clearance.at_s
+            );
+            warn!(plan_id, "{e}");
+            state.last_error.clone_from(&e);
+            state.set_event(e);
         }
     }
 }

@@ -156,8 +156,11 @@ pub fn start_configuration(
     Ok(q)
 }
 
+/// Start velocities below this (rad/s) in every joint are a start at rest.
+pub const AT_REST: f64 = 1e-9;
+
 /// The start velocity (rad/s, robot order) of the state [`start_configuration`] uses: `None`
-/// when it gives none or all are zero (the start is at rest).
+/// when it gives none or all are below [`AT_REST`] (the start is at rest).
 pub fn start_velocity(
     req: &PlanTrajectoryRequest,
     latest: Option<&JointState>,
@@ -180,7 +183,7 @@ pub fn start_velocity(
             v[i] = x;
         }
     }
-    Ok((v.amax() > 0.0).then_some(v))
+    Ok((v.amax() > AT_REST).then_some(v))
 }
 
 /// With minimum-distance constraints, the start and every point goal of `problem` must keep

@@ -244,6 +244,7 @@ impl State {
             defaults: cfg.planner.clone(),
             period_s: cfg.trajectory_period_s,
             max_points: cfg.trajectory_max_points,
+            min_distance_m: cfg.obstacles.min_distance_m,
         })
     }
 

@@ -40,6 +40,6 @@ pub mod wraparound;
 
 pub use robot_body::{Closest, CoordinateInfo, Frame, FrameMotion, RobotBody};
 pub use robot_setup::RobotSetup;
-pub use settings::{PlannerSettings, SettingsError};
+pub use settings::{PlannerSettings, Refinement, SettingsError};
 pub use solve::plan;
 pub use task::TaskConstraint;

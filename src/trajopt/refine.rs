@@ -416,6 +416,11 @@ pub struct RefineSettings {
     /// Largest scaled violation at which a candidate may be abandoned (0.1): losing candidates
     /// hover below it for many iterations without catching up.
     pub abandon_violation: f64,
+    /// Initial trust size of the SCP runs after distance samples were added between the
+    /// default ones (None: `scp.trust_init`). The new rows sit where the converged trajectory
+    /// dips a little between samples, so small steps fix them; a full-size first step is
+    /// mostly rejected.
+    pub dense_trust_init: Option<f64>,
 }
 
 impl Default for RefineSettings {
@@ -441,6 +446,7 @@ impl Default for RefineSettings {
             leads: 2,
             abandon_margin: 0.02,
             abandon_violation: 0.1,
+            dense_trust_init: None,
         }
     }
 }
@@ -620,7 +626,7 @@ pub fn refine_path(
     prog.activate_near(&x0);
     let mut scp = scp.clone();
     scp.time_limit_s = scp.time_limit_s.min(settings.time_limit_s);
-    let r = scp_with_dense_samples(&mut prog, &x0, &scp, abandon);
+    let r = scp_with_dense_samples(&mut prog, &x0, &scp, settings.dense_trust_init, abandon);
     if r.status == ScpStatus::Abandoned {
         let mut out = Refined::skipped(RefineStatus::Abandoned {
             objective: r.objective,
@@ -660,14 +666,16 @@ pub fn refine_path(
 }
 
 /// SCP from `x0`, then again from its result with denser distance samples where the robot
-/// comes too close between samples (at most 3 rounds).
+/// comes too close between samples (at most 3 rounds, from trust size `dense_trust`).
 fn scp_with_dense_samples(
     prog: &mut PathProgram,
     x0: &[f64],
     scp: &ScpSettings,
+    dense_trust: Option<f64>,
     abandon: &dyn Fn(f64, f64) -> bool,
 ) -> ScpResult {
     let mut r = solve_scp_with(prog, x0, scp, abandon);
+    let dense = ScpSettings { trust_init: dense_trust.unwrap_or(scp.trust_init), ..scp.clone() };
     for _ in 0..3 {
         if matches!(r.status, ScpStatus::Abandoned | ScpStatus::TimeLimit)
             || !r.x.iter().all(|v| v.is_finite())
@@ -678,7 +686,7 @@ fn scp_with_dense_samples(
             break;
         }
         let (from, done) = (r.x.clone(), r.iterations);
-        r = solve_scp_with(prog, &from, scp, abandon);
+        r = solve_scp_with(prog, &from, &dense, abandon);
         r.iterations += done;
     }
     r

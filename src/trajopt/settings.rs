@@ -28,6 +28,22 @@ pub struct PlannerSettings {
     /// the guessed path's cost (default true). The result is never worse; off, every path is
     /// solved, for comparison.
     pub prune: bool,
+    /// How far the nonlinear refinement goes (default [`Refinement::Tight`]).
+    pub refinement: Refinement,
+}
+
+/// How far the nonlinear refinement of the candidates goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Refinement {
+    /// Every candidate until its cost improves by less than 1e-4 (relative) per step, then the
+    /// best one again until 1e-6: the last digits of the cost.
+    #[default]
+    Tight,
+    /// Every candidate until its cost improves by less than 1e-2 per step, at most 25 convex
+    /// solves, and no second run: a feasible trajectory within about 0.1-1 % of the tight
+    /// cost in a fraction of the time, for replanning while the robot moves. The result is
+    /// exactly as feasible (the same tolerances and check).
+    Fast,
 }
 
 impl Default for PlannerSettings {
@@ -39,6 +55,7 @@ impl Default for PlannerSettings {
             threads: None,
             speculate: true,
             prune: true,
+            refinement: Refinement::Tight,
         }
     }
 }

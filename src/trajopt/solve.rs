@@ -7,7 +7,7 @@ use super::prefetch::Prefetch;
 use super::problem::{Problem, RelaxationKind};
 use super::refine::RefineSettings;
 use super::result::{GraphStats, PlanResult, PlanStatus, RegionRef, Timing};
-use super::settings::PlannerSettings;
+use super::settings::{PlannerSettings, Refinement};
 use super::speculate::Speculation;
 use super::stages::{self, Context};
 use super::trajectory::{Segment, Trajectory};
@@ -53,11 +53,17 @@ pub(crate) struct Tuning {
 impl Tuning {
     /// The choices for `settings` and a relaxation of kind `kind`.
     fn new(settings: &PlannerSettings, kind: RelaxationKind) -> Self {
-        let nonlinear = RefineSettings {
+        let mut nonlinear = RefineSettings {
             violation_tol: settings.violation_tol,
             continuity_tol: settings.continuity_tol,
             ..RefineSettings::default()
         };
+        if settings.refinement == Refinement::Fast {
+            nonlinear.tighten = None;
+            nonlinear.scp.improvement_tol = 1e-2;
+            nonlinear.scp.violation_tol = 1e-3;
+            nonlinear.dense_trust_init = Some(0.05);
+        }
         let mut t = Self {
             transcription: TranscriptionSettings::default(),
             relaxation: RelaxationSettings::default(),

@@ -92,6 +92,45 @@ impl Trajectory {
         self.derivative(3, t)
     }
 
+    /// The part of the trajectory between `t0` and `t1` (clamped to its span), with the
+    /// segments cut there at the same times; empty when the stretch is shorter than 1 ns.
+    pub fn window(&self, t0: f64, t1: f64) -> Trajectory {
+        let (t0, t1) = (t0.max(self.start_time()), t1.min(self.end_time()));
+        let mut segments = Vec::new();
+        for seg in &self.segments {
+            let (a, b) = (seg.t_start.max(t0), seg.t_end().min(t1));
+            if b - a < 1e-9 {
+                continue;
+            }
+            let mut curve = seg.curve.clone();
+            let (s0, s1) = ((a - seg.t_start) / seg.duration, (b - seg.t_start) / seg.duration);
+            if s1 < 1.0 {
+                curve = curve.split(s1).0;
+            }
+            if s0 > 0.0 {
+                curve = curve.split(s0 / s1).1;
+            }
+            segments.push(Segment { t_start: a, duration: b - a, curve, ..seg.clone() });
+        }
+        Trajectory { segments }
+    }
+
+    /// The same trajectory `dt_s` seconds later.
+    pub fn shifted(mut self, dt_s: f64) -> Trajectory {
+        for seg in &mut self.segments {
+            seg.t_start += dt_s;
+        }
+        self
+    }
+
+    /// Appends `next`, shifted so that it starts where this one ends.
+    pub fn append(&mut self, next: Trajectory) {
+        let dt = self.end_time() - next.start_time();
+        let empty = self.segments.is_empty();
+        let next = if empty { next } else { next.shifted(dt) };
+        self.segments.extend(next.segments);
+    }
+
     /// Times `start, start + dt, …` up to and including the end time.
     pub fn sample_times(&self, dt: f64) -> Vec<f64> {
         let (t0, t1) = (self.start_time(), self.end_time());
