@@ -28,4 +28,4 @@ obstacles:
   replan: true
   replan_from: trajectory                     # trajectory (its state latency_s ahead) | joint_state
   latency_s: 1.0
-  coalesce_s: 0.05                            # updates within 50 ms are handled together
+  coalesce_s: 0.05                            # obstacle updates are handled at most once per 50 ms

@@ -1,11 +1,12 @@
 //! A stop along a trajectory's own path: from trajectory time `τ₀` the robot keeps to the same
-//! path under the time law `τ(t) = τ₀ + t − c t²/2` and is at rest at `τ₀ + 1/(2c)`, before a
-//! given time on the path (the first point too close to an obstacle). Velocities only shrink
-//! (`τ' = 1 − c t ∈ [0, 1]`); accelerations become `q_ττ τ'² − c q_τ` and are checked against
-//! the limits at 1 ms samples for each deceleration `c` tried.
+//! path under a time law `τ(t)` that slows from `τ' = 1` to rest in a stopping time `T`, at
+//! `τ₀ + T/2`, before a given time on the path (the first point too close to an obstacle).
+//! Velocities only shrink (`τ' ∈ [0, 1]`); accelerations become `q_ττ τ'² + τ'' q_τ` and are
+//! checked against the limits at 1 ms samples for each stopping time tried, under two laws
+//! ([`TimeLaw`]).
 //!
-//! Each piece of an old segment becomes an exact Bézier curve of twice its degree: the old
-//! curve composed with the quadratic time law.
+//! Each piece of an old segment becomes an exact Bézier curve: the old curve composed with the
+//! polynomial time law, of twice or four times its degree.
 
 use crate::bezier::{binomial, BezierCurve};
 use crate::trajopt::{Segment, Trajectory};
@@ -44,6 +45,27 @@ pub enum StopError {
     },
 }
 
+/// How the path speed `τ'` falls from 1 to 0 over the stopping time `T`, with `s = t/T`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimeLaw {
+    /// `τ' = 1 − s`: a constant path deceleration `1/T`, from the first instant.
+    Constant,
+    /// `τ' = 1 − 3s² + 2s³`: the path deceleration rises from 0 and falls back to 0 at rest, so
+    /// it adds nothing to the accelerations at the start, where the old trajectory's own may
+    /// already be at a limit.
+    Smooth,
+}
+
+impl TimeLaw {
+    /// The monomial coefficients of `τ(t) − τ₀` in `t` for stopping time `t_stop` (s).
+    fn coefficients(self, t_stop: f64) -> Vec<f64> {
+        match self {
+            TimeLaw::Constant => vec![0.0, 1.0, -0.5 / t_stop],
+            TimeLaw::Smooth => vec![0.0, 1.0, 0.0, -1.0 / t_stop.powi(2), 0.5 / t_stop.powi(3)],
+        }
+    }
+}
+
 /// A stop that was made.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Stop {
@@ -51,21 +73,23 @@ pub struct Stop {
     pub trajectory: Trajectory,
     /// The old trajectory's time where the robot comes to rest (s).
     pub rest_at_s: f64,
-    /// The path deceleration c (1/s).
-    pub deceleration: f64,
+    /// The stopping time (s).
+    pub stop_s: f64,
+    /// The time law.
+    pub law: TimeLaw,
 }
 
-/// Decelerations tried: from the gentlest that ends in time, each this factor stronger.
+/// Stopping times tried: from the longest that ends in time, each this factor shorter.
 const STEP: f64 = 1.5;
-/// Decelerations tried at most.
+/// Stopping times tried at most.
 const TRIES: usize = 24;
 /// Limits are checked at samples this far apart (s).
 const CHECK_DT_S: f64 = 1e-3;
 
 /// Stops `traj` along its path from time `from_s`, at rest before `before_s`, within the
-/// per-joint `velocity` and `acceleration` limits (magnitudes). Of the decelerations that end in
-/// time and keep the limits at 1 ms samples, the strongest is taken (at rest farthest from
-/// `before_s`).
+/// per-joint `velocity` and `acceleration` limits (magnitudes). Of the stops that end in time and
+/// keep the limits at 1 ms samples, the shortest is taken (at rest farthest from `before_s`),
+/// under the constant law where both laws keep the limits.
 pub fn stop_along(
     traj: &Trajectory,
     from_s: f64,
@@ -92,24 +116,44 @@ pub fn stop_along(
     if before_s <= from_s {
         return Err(StopError::TooLate { from_s, before_s });
     }
-    let c_min = 1.0 / (2.0 * (before_s - from_s));
+    let t_max = 2.0 * (before_s - from_s);
     let mut gentlest: Option<StopError> = None;
     let mut best = None;
     for k in 0..TRIES {
-        let c = c_min * STEP.powi(k as i32) * (1.0 + 1e-9);
-        let stop = compose(traj, from_s, c);
-        match worst_ratio(&stop, velocity, acceleration) {
-            None => best = Some(Stop { trajectory: stop, rest_at_s: from_s + 0.5 / c, deceleration: c }),
-            Some((ratio, joint)) if k == 0 => {
-                gentlest = Some(StopError::Limits { before_s, rest_s: from_s + 0.5 / c, ratio, joint })
+        let t_stop = t_max / STEP.powi(k as i32) / (1.0 + 1e-9);
+        let mut made = None;
+        for law in [TimeLaw::Constant, TimeLaw::Smooth] {
+            let stop = compose(traj, from_s, t_stop, law);
+            match worst_ratio(&stop, velocity, acceleration) {
+                None => {
+                    made = Some(Stop {
+                        trajectory: stop,
+                        rest_at_s: from_s + 0.5 * t_stop,
+                        stop_s: t_stop,
+                        law,
+                    });
+                    break;
+                }
+                Some((ratio, joint)) if k == 0 && gentlest.as_ref().is_none_or(|g| worse(g, ratio)) => {
+                    gentlest =
+                        Some(StopError::Limits { before_s, rest_s: from_s + 0.5 * t_stop, ratio, joint })
+                }
+                Some(_) => {}
             }
-            Some(_) => {}
         }
-        if 0.5 / c < CHECK_DT_S {
+        if made.is_some() {
+            best = made;
+        }
+        if t_stop < 2.0 * CHECK_DT_S {
             break;
         }
     }
     best.ok_or_else(|| gentlest.unwrap_or(StopError::TooLate { from_s, before_s }))
+}
+
+/// Whether `ratio` is below the one `e` reports (the gentler of the two laws is reported).
+fn worse(e: &StopError, ratio: f64) -> bool {
+    matches!(e, StopError::Limits { ratio: r, .. } if ratio < *r)
 }
 
 /// The worst limit ratio above 1 (with its joint) at 1 ms samples, or none within the limits.
@@ -127,41 +171,63 @@ fn worst_ratio(stop: &Trajectory, velocity: &[f64], acceleration: &[f64]) -> Opt
     worst
 }
 
-/// `traj` from `tau0` under `τ(t) = τ₀ + t − c t²/2` until `τ' = 0`, exactly, from t = 0.
-fn compose(traj: &Trajectory, tau0: f64, c: f64) -> Trajectory {
-    let t_rest = 1.0 / c;
-    let tau_rest = tau0 + 0.5 * t_rest;
-    // t(τ) on the rising branch.
-    let time_at = |tau: f64| (1.0 - (1.0 - 2.0 * c * (tau - tau0)).max(0.0).sqrt()) / c;
+/// `traj` from `tau0` under `law` with stopping time `t_stop` until `τ' = 0`, exactly, from
+/// t = 0.
+fn compose(traj: &Trajectory, tau0: f64, t_stop: f64, law: TimeLaw) -> Trajectory {
+    let coeffs = law.coefficients(t_stop);
+    let tau = |t: f64| tau0 + coeffs.iter().rev().fold(0.0, |acc, a| acc * t + a);
+    let tau_rest = tau(t_stop);
+    // t(τ) on [0, t_stop], where τ rises.
+    let time_at = |target: f64| {
+        let (mut lo, mut hi) = (0.0, t_stop);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if tau(mid) < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
     let mut segments = Vec::new();
     for seg in &traj.segments {
         let (a, b) = (seg.t_start.max(tau0), seg.t_end().min(tau_rest));
         if b - a < 1e-12 {
             continue;
         }
-        let (ta, tb) = (time_at(a), if b >= tau_rest { t_rest } else { time_at(b) });
+        let ta = if a <= tau0 { 0.0 } else { time_at(a) };
+        let tb = if b >= tau_rest { t_stop } else { time_at(b) };
         if tb - ta < 1e-12 {
             continue;
         }
-        let curve = compose_segment(seg, tau0, c, ta, tb);
+        let curve = compose_segment(seg, tau0, &coeffs, ta, tb);
         segments.push(Segment { t_start: ta, duration: tb - ta, curve, ..seg.clone() });
     }
     Trajectory { segments }
 }
 
-/// The curve of `seg` on `t ∈ [ta, tb]` under the time law, as a Bézier curve in
-/// `u = (t − ta)/(tb − ta)` of twice the degree.
-fn compose_segment(seg: &Segment, tau0: f64, c: f64, ta: f64, tb: f64) -> BezierCurve {
-    // σ(u) = (τ(ta + u·w) − t_start)/h, quadratic in u, in the Bernstein basis of degree 2.
+/// The curve of `seg` on `t ∈ [ta, tb]` under the time law `τ₀ + Σ a_k t^k`, as a Bézier curve
+/// in `u = (t − ta)/(tb − ta)` of the law's degree times the curve's.
+fn compose_segment(seg: &Segment, tau0: f64, law: &[f64], ta: f64, tb: f64) -> BezierCurve {
+    // σ(u) = (τ(ta + u·w) − t_start)/h as monomials in u, then in the Bernstein basis.
     let w = tb - ta;
-    let sigma = |t: f64| (tau0 + t - 0.5 * c * t * t - seg.t_start) / seg.duration;
-    let (s0, s2) = (sigma(ta), sigma(tb));
-    let ds0 = (1.0 - c * ta) * w / seg.duration; // dσ/du at u = 0
-    let s1 = s0 + ds0 / 2.0;
-    let s = [s0, s1, s2];
-    let one_minus = [1.0 - s0, 1.0 - s1, 1.0 - s2];
+    let p = law.len() - 1;
+    let mut mono = vec![0.0; p + 1];
+    for (k, a) in law.iter().enumerate() {
+        for (j, m) in mono.iter_mut().enumerate().take(k + 1) {
+            *m += a * binomial(k, j) * ta.powi((k - j) as i32) * w.powi(j as i32);
+        }
+    }
+    mono[0] += tau0 - seg.t_start;
+    for m in &mut mono {
+        *m /= seg.duration;
+    }
+    let s: Vec<f64> =
+        (0..=p).map(|i| (0..=i).map(|j| binomial(i, j) / binomial(p, j) * mono[j]).sum()).collect();
+    let one_minus: Vec<f64> = s.iter().map(|v| 1.0 - v).collect();
     let d = seg.curve.order();
-    // Powers σ^k and (1 − σ)^k in the Bernstein basis of degree 2k.
+    // Powers σ^k and (1 − σ)^k in the Bernstein basis of degree p·k.
     let mut pow_s = vec![vec![1.0]];
     let mut pow_m = vec![vec![1.0]];
     for k in 1..=d {
@@ -169,7 +235,7 @@ fn compose_segment(seg: &Segment, tau0: f64, c: f64, ta: f64, tb: f64) -> Bezier
         pow_m.push(multiply(&pow_m[k - 1], &one_minus));
     }
     let cp = &seg.curve.control_points;
-    let mut out = DMatrix::zeros(cp.nrows(), 2 * d + 1);
+    let mut out = DMatrix::zeros(cp.nrows(), p * d + 1);
     for k in 0..=d {
         let basis = multiply(&pow_s[k], &pow_m[d - k]);
         let scale = binomial(d, k);
@@ -207,18 +273,27 @@ mod tests {
     #[test]
     fn the_composition_is_exact() {
         let traj = Trajectory { segments: vec![line(0.0, 1.0, 0.0, 1.0), line(1.0, 3.0, 1.0, 1.0)] };
-        let (tau0, c) = (0.4, 0.5);
-        let stop = compose(&traj, tau0, c);
-        for k in 0..=100 {
-            let t = k as f64 / 100.0 / c;
-            let tau = tau0 + t - 0.5 * c * t * t;
-            let want = traj.position(tau).unwrap()[0];
-            let got = stop.position(t).unwrap()[0];
-            assert!((want - got).abs() < 1e-12, "t = {t}: {got} vs {want}");
-            let v_want = traj.velocity(tau).unwrap()[0] * (1.0 - c * t);
-            assert!((stop.velocity(t).unwrap()[0] - v_want).abs() < 1e-9);
+        let (tau0, t_stop) = (0.4, 2.0);
+        for law in [TimeLaw::Constant, TimeLaw::Smooth] {
+            let stop = compose(&traj, tau0, t_stop, law);
+            for k in 0..=100 {
+                let t = k as f64 / 100.0 * t_stop;
+                let s = t / t_stop;
+                let (tau, rate) = match law {
+                    TimeLaw::Constant => (tau0 + t - 0.5 * t * t / t_stop, 1.0 - s),
+                    TimeLaw::Smooth => {
+                        (tau0 + t - t * s * s + 0.5 * t * s * s * s, 1.0 - 3.0 * s * s + 2.0 * s * s * s)
+                    }
+                };
+                let want = traj.position(tau).unwrap()[0];
+                let got = stop.position(t).unwrap()[0];
+                assert!((want - got).abs() < 1e-12, "{law:?}, t = {t}: {got} vs {want}");
+                let v_want = traj.velocity(tau).unwrap()[0] * rate;
+                assert!((stop.velocity(t).unwrap()[0] - v_want).abs() < 1e-9, "{law:?}, t = {t}");
+            }
+            assert!((stop.end_time() - t_stop).abs() < 1e-9);
+            assert!(stop.velocity(stop.end_time()).unwrap()[0].abs() < 1e-12, "at rest");
         }
-        assert!(stop.velocity(stop.end_time()).unwrap()[0].abs() < 1e-12, "at rest");
     }
 
     #[test]
@@ -227,11 +302,29 @@ mod tests {
         let traj = Trajectory { segments: vec![line(0.0, 1.0, 0.0, 1.0), line(1.0, 2.0, 1.0, 1.0)] };
         let s = stop_along(&traj, 1.0, 1.5, &[1.0], &[4.0]).expect("a stop");
         assert!(s.rest_at_s <= 1.5 && s.rest_at_s > 1.0);
-        // Constant deceleration c·|q_τ| = c ≤ 4: the strongest stop within 1.5 of the limit.
-        assert!(s.deceleration <= 4.0 + 1e-9 && s.deceleration > 4.0 / STEP, "{}", s.deceleration);
+        // Constant deceleration |q_τ|/T ≤ 4: the shortest stop within 1.5 of the limit.
+        assert_eq!(s.law, TimeLaw::Constant);
+        assert!(s.stop_s >= 0.25 - 1e-9 && s.stop_s < 0.25 * STEP, "{}", s.stop_s);
         let end = s.trajectory.end_time();
         assert!(s.trajectory.velocity(end).unwrap()[0].abs() < 1e-12);
         assert!((s.trajectory.position(0.0).unwrap()[0] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_smooth_law_stops_where_the_old_trajectory_already_decelerates_near_a_limit() {
+        // Joint 0 decelerates at 0.95 of its limit (q = 0.2τ − 0.475τ²); joint 1 runs at 1 rad/s.
+        let cp = DMatrix::from_row_slice(2, 3, &[0.0, 0.1, -0.275, 0.0, 0.5, 1.0]);
+        let seg =
+            Segment { subgraph: 1, region: 0, t_start: 0.0, duration: 1.0, curve: BezierCurve::new(cp) };
+        let traj = Trajectory { segments: vec![seg] };
+        // A constant law adds 0.2/T at once to joint 0's 0.95: over the limit for any T.
+        let s = stop_along(&traj, 0.0, 0.5, &[2.0, 2.0], &[1.0, 100.0]).expect("a smooth stop");
+        assert_eq!(s.law, TimeLaw::Smooth);
+        assert!(s.rest_at_s <= 0.5);
+        assert!(worst_ratio(&s.trajectory, &[2.0, 2.0], &[1.0, 100.0]).is_none());
+        let end = s.trajectory.end_time();
+        let a = s.trajectory.acceleration(end).unwrap();
+        assert!(s.trajectory.velocity(end).unwrap().norm() < 1e-12 && a.norm() < 1e-6, "at rest, {a}");
     }
 
     #[test]

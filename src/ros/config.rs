@@ -48,7 +48,8 @@ pub struct ObstacleSettings {
     pub replan_from: ReplanFrom,
     /// How far ahead of the check a replan starts on the trajectory (s, default 1.0).
     pub latency_s: f64,
-    /// Updates within this window after the first are handled together (s, default 0.05).
+    /// Updates are handled at most once per this window, the first after a quiet spell at once
+    /// (s, default 0.05).
     pub coalesce_s: f64,
     /// How far ahead of the check a stop starts on the trajectory, when no replan can be
     /// published in time (s, default 0.1).

@@ -40,6 +40,8 @@ pub struct State {
     pub setup: Option<Arc<RobotSetup>>,
     /// The first obstacle update not yet handled.
     pub changed_at: Option<Instant>,
+    /// When the updates were last handled.
+    pub settled_at: Option<Instant>,
     /// The latest obstacle update.
     pub last_update: Option<Instant>,
     /// Collision objects received before there was a collision model, in order.
@@ -76,6 +78,7 @@ impl State {
             world: None,
             setup: None,
             changed_at: None,
+            settled_at: None,
             last_update: None,
             pending_objects: Vec::new(),
             versions: (0, 0),
@@ -204,14 +207,19 @@ impl State {
         }
     }
 
-    /// Rebuilds the robot setup from the objects once `coalesce_s` has passed since the first
-    /// unhandled update; true when it did (a check of the active trajectory is then due).
+    /// Rebuilds the robot setup from the objects when there are unhandled updates and the last
+    /// rebuild is at least `coalesce_s` ago: the first update after a quiet spell is handled
+    /// at once, and a burst at most once per `coalesce_s`. True when it did (a check of the
+    /// active trajectory is then due).
     pub fn settle(&mut self, coalesce_s: f64, now: Instant) -> bool {
-        let Some(t) = self.changed_at else { return false };
-        if now.saturating_duration_since(t).as_secs_f64() < coalesce_s {
+        if self.changed_at.is_none() {
+            return false;
+        }
+        if self.settled_at.is_some_and(|s| now.saturating_duration_since(s).as_secs_f64() < coalesce_s) {
             return false;
         }
         self.changed_at = None;
+        self.settled_at = Some(now);
         self.refresh_setup();
         true
     }

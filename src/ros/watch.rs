@@ -9,7 +9,7 @@ use super::regions::RegionSet;
 use super::repair::{corridor, span_request, spans, splice, Span};
 use super::replan::{clearance_along, replan_request, ActivePlan, Clearance};
 use super::response::{joint_trajectory, response_for_result};
-use crate::retime::stop_along;
+use crate::retime::{stop_along, Stop, StopError};
 use crate::trajopt::check::check_trajectory;
 use crate::trajopt::{
     self as trajopt, PlanResult, PlanStatus, PlannerSettings, Refinement, RobotSetup, Timing, Trajectory,
@@ -59,6 +59,10 @@ pub const WATCH_FRACTION: f64 = 0.95;
 /// A replan must be ready this long before its start (s): the time to publish it.
 pub const PUBLISH_MARGIN_S: f64 = 0.02;
 
+/// A replan gives way this long before the start of the stop that would replace it (s): the
+/// time a planner stage may overrun its limit.
+pub const STOP_RESERVE_S: f64 = 0.1;
+
 /// Checks `plan` against `setup` from `now` on; when it comes closer than [`WATCH_FRACTION`] ·
 /// `min_distance`, replans the blocked spans from its state `latency_s` ahead, or stops.
 pub fn watch(
@@ -82,6 +86,9 @@ pub fn watch(
         return Watch::Blocked(c, "replanning is off".into());
     }
     let from_s = elapsed + settings.latency_s;
+    // The stop is ready before the replan starts: a replan that fails, or is not ready by the
+    // latest start of a stop, gives way to it.
+    let stop = latest_stop(plan, setup, ctx, settings, elapsed, (hit > from_s).then_some(from_s), hit);
     let what = plan.trajectory.position(hit).and_then(|q| setup.closest(q.as_slice()));
     let what = what.map_or_else(|| "an obstacle".into(), |c| format!("`{}` (by `{}`)", c.names.1, c.names.0));
     let why = if hit <= from_s {
@@ -91,14 +98,37 @@ pub fn watch(
             ReplanFrom::Trajectory => None,
             ReplanFrom::JointState => latest,
         };
-        // Published before the robot reaches from_s.
-        let deadline = plan.origin + Duration::from_secs_f64((from_s - PUBLISH_MARGIN_S).max(0.0));
+        // Published before the robot reaches from_s, or the stop's start.
+        let until_s = stop.as_ref().map_or(from_s, |(t, _)| (t - STOP_RESERVE_S).min(from_s));
+        let deadline = plan.origin + Duration::from_secs_f64((until_s - PUBLISH_MARGIN_S).max(0.0));
         match replan(plan, setup, ctx, settings, from_s, state, deadline) {
             Ok((request, planned)) => return Watch::Replanned { clearance: c, request, planned, from_s },
             Err(why) => why,
         }
     };
-    stop(plan, setup, ctx, settings, c, why)
+    // A replan that overran its deadline leaves the stop's start too close: stop later instead.
+    let now_s = plan.origin.elapsed().as_secs_f64();
+    let stop = match stop {
+        Ok((t, _)) if now_s > t - PUBLISH_MARGIN_S => {
+            latest_stop(plan, setup, ctx, settings, now_s, Some(hit), hit)
+        }
+        other => other,
+    };
+    match stop {
+        Ok((from_s, s)) => {
+            let l = &ctx.limits;
+            let message = joint_trajectory(&s.trajectory, &l.names, ctx.period_s, Header::default());
+            Watch::Stopped {
+                clearance: c,
+                trajectory: s.trajectory,
+                message: Box::new(message),
+                from_s,
+                rest_at_s: s.rest_at_s,
+                why,
+            }
+        }
+        Err(e) => Watch::Blocked(c, format!("{why}; {e}")),
+    }
 }
 
 /// Replans the spans of `plan` from `from_s` whose clearance dips, each first in its corridor
@@ -160,6 +190,9 @@ fn replan(
     Ok((Box::new(request), Box::new(Planned { response, trajectory: Some(traj) })))
 }
 
+/// The share of the time left that the attempt in a span's corridor may use.
+const CORRIDOR_SHARE: f64 = 0.6;
+
 /// Plans one span on its own (fast refinement), first among the regions of its old segments,
 /// then among all regions; its trajectory with the node's region indices, from time 0.
 fn replan_span(
@@ -174,6 +207,8 @@ fn replan_span(
     let mut last = String::new();
     for regions in [Some(near), None] {
         let left = deadline.saturating_duration_since(Instant::now()).as_secs_f64();
+        // The corridor leaves time for the attempt among all regions.
+        let limit = if regions.is_some() { CORRIDOR_SHARE * left } else { left };
         if left <= 0.0 {
             return Err(format!("no replan in time for its start ({last})"));
         }
@@ -184,7 +219,7 @@ fn replan_span(
         let problem =
             build_problem(req, &sub, None, Some(setup)).map_err(|r| format!("no replan: {}", r.message))?;
         let settings = PlannerSettings {
-            time_limit_s: Some(left),
+            time_limit_s: Some(limit),
             refinement: Refinement::Fast,
             speculate: false,
             ..PlannerSettings::default()
@@ -221,36 +256,50 @@ fn subset(set: &RegionSet, keep: &[usize]) -> RegionSet {
     }
 }
 
-/// The stop along `plan`'s path from `stop_latency_s` ahead, at rest before its first point
-/// within `min_distance`; blocked (nothing to publish) when no stop fits.
-fn stop(
+/// Bisection steps for the latest start of a stop.
+const STOP_BISECTIONS: usize = 8;
+
+/// A stop along `plan`'s path, at rest before the first point within `min_distance` at 1 ms
+/// samples (which is at or before `hit_s`), that starts `stop_latency_s` ahead of `elapsed_s`,
+/// or as late as it can by `until_s` when given: its start (old trajectory time, s) and the stop.
+fn latest_stop(
     plan: &ActivePlan,
     setup: &Arc<RobotSetup>,
     ctx: &PlanContext,
     settings: &ObstacleSettings,
-    c: Clearance,
-    why: String,
-) -> Watch {
-    let elapsed = plan.origin.elapsed().as_secs_f64();
-    let from_s = elapsed + settings.stop_latency_s;
-    // The first point within min_distance at 1 ms samples; the stop ends a sample before it.
+    elapsed_s: f64,
+    until_s: Option<f64>,
+    hit_s: f64,
+) -> Result<(f64, Stop), StopError> {
     let dt = CLEARANCE_DT_S;
-    let first = clearance_along(&plan.trajectory, setup, elapsed, dt, settings.min_distance_m)
+    let ahead = plan.trajectory.window(elapsed_s, hit_s);
+    let first = clearance_along(&ahead, setup, elapsed_s, dt, settings.min_distance_m)
         .and_then(|c| c.first_below_s)
-        .unwrap_or(plan.trajectory.end_time());
+        .unwrap_or(hit_s);
     let l = &ctx.limits;
-    match stop_along(&plan.trajectory, from_s, first - dt, &l.velocity, &l.acceleration) {
-        Ok(s) => {
-            let message = joint_trajectory(&s.trajectory, &l.names, ctx.period_s, Header::default());
-            Watch::Stopped {
-                clearance: c,
-                trajectory: s.trajectory,
-                message: Box::new(message),
-                from_s,
-                rest_at_s: s.rest_at_s,
-                why,
-            }
+    let at = |t0: f64| stop_along(&plan.trajectory, t0, first - dt, &l.velocity, &l.acceleration);
+    let lo = elapsed_s + settings.stop_latency_s;
+    let Some(until_s) = until_s else { return at(lo).map(|s| (lo, s)) };
+    let hi = until_s.min(first - dt);
+    if hi > lo {
+        if let Ok(s) = at(hi) {
+            return Ok((hi, s));
         }
-        Err(e) => Watch::Blocked(c, format!("{why}; {e}")),
     }
+    let mut best = (lo, at(lo)?);
+    let (mut a, mut b) = (lo, hi);
+    for _ in 0..STOP_BISECTIONS {
+        if b <= a {
+            break;
+        }
+        let m = 0.5 * (a + b);
+        match at(m) {
+            Ok(s) => {
+                best = (m, s);
+                a = m;
+            }
+            Err(_) => b = m,
+        }
+    }
+    Ok(best)
 }
