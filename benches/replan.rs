@@ -342,14 +342,6 @@ fn main() {
     let tour = first.trajectory.expect("trajectory");
     let min_d = cfg.obstacles.min_distance_m;
     let all = cases(&urdf, &tour, seed, blocking, free, min_d);
-    if let Some(path) = arg(&args, "--cases-out") {
-        let v: Vec<_> = all
-            .iter()
-            .map(|c| json!({"name": c.name, "object": c.scene_json(), "send_s": c.send_s, "hit_s": c.hit_s}))
-            .collect();
-        std::fs::write(&path, serde_json::to_string_pretty(&json!({"seed": seed, "cases": v})).unwrap())
-            .expect("write cases");
-    }
     println!("tour AS -> CS -> LB -> AS: {:.3} s; {} cases (seed {seed})", tour.duration(), all.len());
     println!(
         "{:<12} {:>6} {:>6} {:>10} {:>9} {:>9} {:>10} {:>6}  why",
@@ -374,6 +366,25 @@ fn main() {
         rows.push((case.clone(), o));
     }
     summary(&rows, min_d);
+    if let Some(path) = arg(&args, "--cases-out") {
+        write_cases(&path, seed, &rows);
+    }
+}
+
+/// The cases and their in-process outcomes, for `benches/replan_dds.py`.
+fn write_cases(path: &str, seed: u64, rows: &[(Case, Outcome)]) {
+    let finite = |v: f64| v.is_finite().then_some(v);
+    let v: Vec<_> = rows
+        .iter()
+        .map(|(c, o)| {
+            json!({"name": c.name, "object": c.scene_json(), "send_s": c.send_s, "hit_s": c.hit_s,
+                "in_process": {"kind": o.kind, "latency_s": o.latency_s, "ahead_s": finite(o.ahead_s),
+                    "clearance_m": finite(o.clearance_m), "duration_ratio": finite(o.duration_ratio),
+                    "limits_ok": o.limits_ok, "why": o.why}})
+        })
+        .collect();
+    std::fs::write(path, serde_json::to_string_pretty(&json!({"seed": seed, "cases": v})).expect("json"))
+        .expect("write cases");
 }
 
 fn summary(rows: &[(Case, Outcome)], min_d: f64) {

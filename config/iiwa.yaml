@@ -27,5 +27,6 @@ obstacles:
   check_dt_s: 0.005                           # clearance checks of trajectories, s
   replan: true
   replan_from: trajectory                     # trajectory (its state latency_s ahead) | joint_state
-  latency_s: 1.0
+  latency_s: 1.0                              # a replan starts this far ahead on the trajectory, s
+  stop_latency_s: 0.1                         # a stop starts at least this far ahead, s
   coalesce_s: 0.05                            # obstacle updates are handled at most once per 50 ms
