@@ -268,7 +268,9 @@ fn run_case(
         }
     };
     let mut o = o;
-    if explain && o.kind != "clear" && o.kind != "replanned" {
+    // A case reached before a replan could start has no replan in time by definition.
+    if explain && o.kind != "clear" && o.kind != "replanned" && !o.why.contains("before a replan could start")
+    {
         if let Some(from_s) = case.hit_s.map(|_| case.send_s + cfg.obstacles.latency_s) {
             o.why = format!(
                 "{}; untimed replan from t = {from_s:.3} s: {}",
@@ -389,8 +391,8 @@ fn write_cases(path: &str, seed: u64, rows: &[(Case, Outcome)]) {
 
 fn summary(rows: &[(Case, Outcome)], min_d: f64) {
     println!();
-    println!("| set | cases | replanned, clear | stopped | unsafe | no replan | closer than min_distance published | latency median | p95 | published after its start | duration / unobstructed (median) |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| set | cases | replanned, clear | stopped | unsafe | no replan | closer than min_distance or over a limit, published | latency median | p95 | replans' latency median | published after its start | duration / unobstructed (median) |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     type Pick = Box<dyn Fn(&Case) -> bool>;
     let sets: [(&str, Pick); 3] = [
         ("fallen bin", Box::new(|c: &Case| c.name == "fallen_bin")),
@@ -410,19 +412,22 @@ fn summary(rows: &[(Case, Outcome)], min_d: f64) {
             .iter()
             .filter(|(_, o)| o.kind == "replanned" && o.clearance_m >= min_d && o.limits_ok)
             .count();
-        let mut lat: Vec<f64> =
-            set.iter().filter(|(_, o)| o.kind != "clear").map(|(_, o)| o.latency_s).collect();
+        let published = |o: &Outcome| o.kind == "replanned" || o.kind == "stopped";
+        let mut lat: Vec<f64> = set.iter().filter(|(_, o)| published(o)).map(|(_, o)| o.latency_s).collect();
+        let mut lat_replans: Vec<f64> =
+            set.iter().filter(|(_, o)| o.kind == "replanned").map(|(_, o)| o.latency_s).collect();
         let late = set.iter().filter(|(_, o)| o.ahead_s < 0.0).count();
         let mut dur: Vec<f64> =
             set.iter().filter(|(_, o)| o.kind == "replanned").map(|(_, o)| o.duration_ratio).collect();
         println!(
-            "| {name} | {} | {clear_replans} | {} | {} | {} | {close} | {:.3} s | {:.3} s | {late} | {:.3} |",
+            "| {name} | {} | {clear_replans} | {} | {} | {} | {close} | {:.3} s | {:.3} s | {:.3} s | {late} | {:.3} |",
             set.len(),
             count("stopped"),
             count("unsafe"),
             count("clear"),
             percentile(&mut lat.clone(), 0.5),
             percentile(&mut lat, 0.95),
+            percentile(&mut lat_replans, 0.5),
             percentile(&mut dur, 0.5),
         );
     }

@@ -64,10 +64,11 @@ def clearance(node_bin, tmp, obj, traj):
     return json.loads(out.stdout)["min_scene_distance_m"]
 
 
-def within_limits(traj):
+def limit_ratio(traj):
+    """The largest |v|/vmax or |a|/amax at the message's points (URDF limits)."""
     pts = traj.points
-    return all(abs(v) <= m * (1 + 1e-6) for p in pts for v, m in zip(p.velocities, R.VMAX)) and \
-        all(abs(a) <= m * (1 + 1e-6) for p in pts for a, m in zip(p.accelerations, R.AMAX))
+    return max([abs(v) / m for p in pts for v, m in zip(p.velocities, R.VMAX)]
+               + [abs(a) / m for p in pts for a, m in zip(p.accelerations, R.AMAX)])
 
 
 def wall(stamp):
@@ -93,15 +94,18 @@ def tour(client):
     req.goals = goals
     drain(client)
     r = client.call(req, timeout_s=120)
-    return r, client.wait_trajectory(5.0)
+    pub = client.wait_trajectory(5.0)
+    # A zero stamp means "starts when published", as the node takes it.
+    start = time.time() if pub is None or wall(pub.header.stamp) == 0 else wall(pub.header.stamp)
+    return r, pub, start
 
 
 def run_case(client, args, tmp, case):
     """One case through DDS: its outcome as a dict like the in-process rows."""
-    r, pub = tour(client)
+    r, pub, t_start = tour(client)
     if r.error_code != T.SUCCESS or pub is None:
         return {"kind": "error", "why": "tour: %d %s" % (r.error_code, r.message)}
-    t_start, t_end = wall(pub.header.stamp), R.secs(pub.points[-1].time_from_start)
+    t_end = R.secs(pub.points[-1].time_from_start)
     before = status(client, timeout=1.0) or {}
     delay = t_start + case["send_s"] - time.time()
     if delay > 0:
@@ -116,7 +120,7 @@ def run_case(client, args, tmp, case):
     arrived = sent_wall + latency
     ev = status(client, lambda s: s.get("events", 0) > before.get("events", 0), timeout=1.0 if traj is None else 3.0)
     event = (ev or {}).get("event", "")
-    out = {"latency_s": latency, "why": event}
+    out = {"latency_s": latency if traj is not None else float("nan"), "why": event}
     if traj is None:
         out["kind"] = "unsafe" if event.startswith("unsafe") else "clear"
     else:
@@ -124,7 +128,8 @@ def run_case(client, args, tmp, case):
         start = wall(traj.header.stamp)
         out["ahead_s"] = start - arrived
         out["clearance_m"] = clearance(args.node, tmp, obj, traj)
-        out["limits_ok"] = within_limits(traj)
+        out["limit_ratio"] = limit_ratio(traj)
+        out["limits_ok"] = out["limit_ratio"] <= 1 + 1e-6
         if out["kind"] == "replanned":
             out["duration_ratio"] = (start - t_start + R.secs(traj.points[-1].time_from_start)) / t_end
     client.publish_collision_object(message(obj, T.REMOVE))
@@ -144,9 +149,10 @@ def p95(v):
 
 def table(rows):
     """rows: (path, case, outcome) -> one markdown table."""
-    print("| set | path | cases | replanned | stopped | unsafe | no replan | closer than min_distance published "
-          "| latency median | p95 | published after its start | duration / unobstructed (median) |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| set | path | cases | replanned | stopped | unsafe | no replan | closer than min_distance or over a limit, published "
+          "| latency median | p95 | replans' latency median | published after its start "
+          "| duration / unobstructed (median) |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     sets = [("fallen bin", lambda c: c["name"] == "fallen_bin"),
             ("random, blocking", lambda c: c["name"] != "fallen_bin" and c["hit_s"] is not None),
             ("random, blocking nothing", lambda c: c["hit_s"] is None and c["name"] != "fallen_bin")]
@@ -159,11 +165,12 @@ def table(rows):
             pub = [o for o in sel if o.get("kind") in ("replanned", "stopped")]
             close = sum(1 for o in pub if o.get("clearance_m", 1.0) < MIN_DISTANCE or not o.get("limits_ok", True))
             lat = [o["latency_s"] for o in pub]
+            lat_replans = [o["latency_s"] for o in pub if o.get("kind") == "replanned"]
             late = sum(1 for o in pub if o.get("ahead_s", 1.0) < 0)
             dur = [o["duration_ratio"] for o in sel if o.get("kind") == "replanned" and "duration_ratio" in o]
-            print("| %s | %s | %d | %d | %d | %d | %d | %d | %.3f s | %.3f s | %d | %.3f |" % (
+            print("| %s | %s | %d | %d | %d | %d | %d | %d | %.3f s | %.3f s | %.3f s | %d | %.3f |" % (
                 name, path, len(sel), count("replanned"), count("stopped"), count("unsafe"), count("clear"),
-                close, median(lat), p95(lat), late, median(dur)))
+                close, median(lat), p95(lat), median(lat_replans), late, median(dur)))
 
 
 def main():
@@ -184,15 +191,16 @@ def main():
         if st is None:
             print("the node did not become ready with a collision model in 30 s")
             return 1
-        print("%-12s %6s %6s %10s %9s %9s %10s %6s  event" % ("case", "send", "hit", "outcome", "latency",
-                                                              "ahead", "clear_m", "dur"))
+        print("%-12s %6s %6s %10s %9s %9s %10s %6s %8s  event" % ("case", "send", "hit", "outcome", "latency",
+                                                                  "ahead", "clear_m", "dur", "limits"))
         for case in data["cases"]:
             o = run_case(client, args, tmp, case)
             hit = "-" if case["hit_s"] is None else "%.2f" % case["hit_s"]
-            print("%-12s %6.2f %6s %10s %8.3fs %8.3fs %10.4f %6.3f  %s" % (
+            print("%-12s %6.2f %6s %10s %8.3fs %8.3fs %10.4f %6.3f %8.5f  %s" % (
                 case["name"], case["send_s"], hit, o["kind"], o.get("latency_s", float("nan")),
                 o.get("ahead_s", float("nan")), o.get("clearance_m", float("nan")),
-                o.get("duration_ratio", float("nan")), o.get("why", "")[:160]), flush=True)
+                o.get("duration_ratio", float("nan")), o.get("limit_ratio", float("nan")),
+                o.get("why", "")[:160]), flush=True)
             rows.append(("DDS", case, o))
     finally:
         R.stop_node(node, log_path)

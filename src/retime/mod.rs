@@ -15,7 +15,7 @@
 pub mod stop;
 pub mod toppra;
 
-pub use stop::{stop_along, Stop, StopError};
+pub use stop::{stop_along, stop_exists, Stop, StopError};
 pub use toppra::{retime, Discretization, JunctionMode, RetimeSettings, Retimed, Sample};
 
 use crate::bezier::BezierCurve;

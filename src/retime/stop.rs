@@ -97,6 +97,31 @@ pub fn stop_along(
     velocity: &[f64],
     acceleration: &[f64],
 ) -> Result<Stop, StopError> {
+    search(traj, from_s, before_s, velocity, acceleration, true)
+}
+
+/// Whether [`stop_along`] would make a stop: the first stop found that keeps the limits, or why
+/// there is none.
+pub fn stop_exists(
+    traj: &Trajectory,
+    from_s: f64,
+    before_s: f64,
+    velocity: &[f64],
+    acceleration: &[f64],
+) -> Result<(), StopError> {
+    search(traj, from_s, before_s, velocity, acceleration, false).map(|_| ())
+}
+
+/// The stops tried from the longest stopping time down: the shortest that keeps the limits
+/// (`shortest`), or the first.
+fn search(
+    traj: &Trajectory,
+    from_s: f64,
+    before_s: f64,
+    velocity: &[f64],
+    acceleration: &[f64],
+    shortest: bool,
+) -> Result<Stop, StopError> {
     let n = traj.dim();
     let bad = |field, why: String| Err(StopError::BadInput { field, why });
     if traj.segments.is_empty() {
@@ -117,47 +142,42 @@ pub fn stop_along(
         return Err(StopError::TooLate { from_s, before_s });
     }
     let t_max = 2.0 * (before_s - from_s);
-    let mut gentlest: Option<StopError> = None;
-    let mut best = None;
-    for k in 0..TRIES {
-        let t_stop = t_max / STEP.powi(k as i32) / (1.0 + 1e-9);
-        let mut made = None;
+    // Stopping times from the longest down to 2 ms; the shortest first when that one is wanted.
+    let mut times: Vec<f64> = (0..TRIES)
+        .map(|k| t_max / STEP.powi(k as i32) / (1.0 + 1e-9))
+        .take_while(|&t| t >= 2.0 * CHECK_DT_S)
+        .collect();
+    if times.is_empty() {
+        times.push(t_max / (1.0 + 1e-9));
+    }
+    if shortest {
+        times.reverse();
+    }
+    for &t_stop in &times {
         for law in [TimeLaw::Constant, TimeLaw::Smooth] {
             let stop = compose(traj, from_s, t_stop, law);
-            match worst_ratio(&stop, velocity, acceleration) {
-                None => {
-                    made = Some(Stop {
-                        trajectory: stop,
-                        rest_at_s: from_s + 0.5 * t_stop,
-                        stop_s: t_stop,
-                        law,
-                    });
-                    break;
-                }
-                Some((ratio, joint)) if k == 0 && gentlest.as_ref().is_none_or(|g| worse(g, ratio)) => {
-                    gentlest =
-                        Some(StopError::Limits { before_s, rest_s: from_s + 0.5 * t_stop, ratio, joint })
-                }
-                Some(_) => {}
+            if worst_ratio(&stop, velocity, acceleration, true).is_none() {
+                return Ok(Stop { trajectory: stop, rest_at_s: from_s + 0.5 * t_stop, stop_s: t_stop, law });
             }
         }
-        if made.is_some() {
-            best = made;
-        }
-        if t_stop < 2.0 * CHECK_DT_S {
-            break;
-        }
     }
-    best.ok_or_else(|| gentlest.unwrap_or(StopError::TooLate { from_s, before_s }))
+    // None: report the gentlest stop's worst ratio, under the better of the two laws.
+    let t_stop = t_max / (1.0 + 1e-9);
+    let ratios = [TimeLaw::Constant, TimeLaw::Smooth]
+        .map(|law| worst_ratio(&compose(traj, from_s, t_stop, law), velocity, acceleration, false));
+    let (ratio, joint) =
+        ratios.into_iter().flatten().min_by(|a, b| a.0.total_cmp(&b.0)).unwrap_or((f64::NAN, 0));
+    Err(StopError::Limits { before_s, rest_s: from_s + 0.5 * t_stop, ratio, joint })
 }
 
-/// Whether `ratio` is below the one `e` reports (the gentler of the two laws is reported).
-fn worse(e: &StopError, ratio: f64) -> bool {
-    matches!(e, StopError::Limits { ratio: r, .. } if ratio < *r)
-}
-
-/// The worst limit ratio above 1 (with its joint) at 1 ms samples, or none within the limits.
-fn worst_ratio(stop: &Trajectory, velocity: &[f64], acceleration: &[f64]) -> Option<(f64, usize)> {
+/// The worst limit ratio above 1 (with its joint) at 1 ms samples, or none within the limits;
+/// with `first`, the first ratio above 1 found.
+fn worst_ratio(
+    stop: &Trajectory,
+    velocity: &[f64],
+    acceleration: &[f64],
+    first: bool,
+) -> Option<(f64, usize)> {
     let mut worst: Option<(f64, usize)> = None;
     for t in stop.sample_times(CHECK_DT_S) {
         let (Some(v), Some(a)) = (stop.velocity(t), stop.acceleration(t)) else { continue };
@@ -166,6 +186,9 @@ fn worst_ratio(stop: &Trajectory, velocity: &[f64], acceleration: &[f64]) -> Opt
             if r > 1.0 + 1e-9 && worst.is_none_or(|w| r > w.0) {
                 worst = Some((r, j));
             }
+        }
+        if first && worst.is_some() {
+            break;
         }
     }
     worst
@@ -321,7 +344,7 @@ mod tests {
         let s = stop_along(&traj, 0.0, 0.5, &[2.0, 2.0], &[1.0, 100.0]).expect("a smooth stop");
         assert_eq!(s.law, TimeLaw::Smooth);
         assert!(s.rest_at_s <= 0.5);
-        assert!(worst_ratio(&s.trajectory, &[2.0, 2.0], &[1.0, 100.0]).is_none());
+        assert!(worst_ratio(&s.trajectory, &[2.0, 2.0], &[1.0, 100.0], false).is_none());
         let end = s.trajectory.end_time();
         let a = s.trajectory.acceleration(end).unwrap();
         assert!(s.trajectory.velocity(end).unwrap().norm() < 1e-12 && a.norm() < 1e-6, "at rest, {a}");

@@ -9,7 +9,7 @@ use super::regions::RegionSet;
 use super::repair::{corridor, span_request, spans, splice, Span};
 use super::replan::{clearance_along, replan_request, ActivePlan, Clearance};
 use super::response::{joint_trajectory, response_for_result};
-use crate::retime::{stop_along, Stop, StopError};
+use crate::retime::{stop_along, stop_exists, Stop, StopError};
 use crate::trajopt::check::check_trajectory;
 use crate::trajopt::{
     self as trajopt, PlanResult, PlanStatus, PlannerSettings, Refinement, RobotSetup, Timing, Trajectory,
@@ -277,29 +277,27 @@ fn latest_stop(
         .and_then(|c| c.first_below_s)
         .unwrap_or(hit_s);
     let l = &ctx.limits;
-    let at = |t0: f64| stop_along(&plan.trajectory, t0, first - dt, &l.velocity, &l.acceleration);
+    let before = first - dt;
+    let make =
+        |t0: f64| stop_along(&plan.trajectory, t0, before, &l.velocity, &l.acceleration).map(|s| (t0, s));
     let lo = elapsed_s + settings.stop_latency_s;
-    let Some(until_s) = until_s else { return at(lo).map(|s| (lo, s)) };
-    let hi = until_s.min(first - dt);
-    if hi > lo {
-        if let Ok(s) = at(hi) {
-            return Ok((hi, s));
-        }
+    let Some(until_s) = until_s else { return make(lo) };
+    let exists = |t0: f64| stop_exists(&plan.trajectory, t0, before, &l.velocity, &l.acceleration);
+    let hi = until_s.min(before);
+    if hi > lo && exists(hi).is_ok() {
+        return make(hi);
     }
-    let mut best = (lo, at(lo)?);
+    exists(lo)?;
     let (mut a, mut b) = (lo, hi);
     for _ in 0..STOP_BISECTIONS {
         if b <= a {
             break;
         }
         let m = 0.5 * (a + b);
-        match at(m) {
-            Ok(s) => {
-                best = (m, s);
-                a = m;
-            }
+        match exists(m) {
+            Ok(()) => a = m,
             Err(_) => b = m,
         }
     }
-    Ok(best)
+    make(a)
 }
