@@ -225,9 +225,16 @@ fn replan_span(
             ..PlannerSettings::default()
         };
         let result = trajopt::plan(&problem, &settings);
-        let passed = result.check.as_ref().is_some_and(|c| c.passed);
+        let passed = result.status == PlanStatus::Solved && result.check.as_ref().is_some_and(|c| c.passed);
+        // A span that dips below min_distance between the checker's samples goes on to the
+        // next attempt rather than failing the replan.
+        let dips = match &result.trajectory {
+            Some(t) if passed => clearance_failure(t, setup, ctx.min_distance_m),
+            _ => None,
+        };
         match result.trajectory {
-            Some(mut t) if result.status == PlanStatus::Solved && passed => {
+            Some(_) if dips.is_some() => last = dips.unwrap_or_default(),
+            Some(mut t) if passed => {
                 if let Some(keep) = &regions {
                     for seg in &mut t.segments {
                         seg.region = keep.get(seg.region).copied().unwrap_or(seg.region);
