@@ -66,6 +66,18 @@ enum Command {
         /// The node configuration (YAML).
         #[arg(long)]
         config: PathBuf,
+        /// A standard ROS 2 parameter file (`gcs_planner: {ros__parameters: …}`) applied over
+        /// the configuration; repeatable.
+        #[arg(long = "params-file", value_name = "FILE")]
+        params_files: Vec<PathBuf>,
+        /// A parameter override `name:=value` (e.g. `planner.time_weight:=2.0`), applied last;
+        /// repeatable.
+        #[arg(short = 'p', long = "param", value_name = "NAME:=VALUE")]
+        params: Vec<String>,
+        /// ROS arguments as `ros2 run` and launch files pass them: `--params-file FILE`,
+        /// `-p NAME:=VALUE` and `-r __node:=NAME`.
+        #[arg(long = "ros-args", num_args = 0.., allow_hyphen_values = true, value_name = "ARGS")]
+        ros_args: Vec<String>,
     },
     /// Retime a trajectory's geometric path time-optimally (TOPP-RA) under the problem's
     /// velocity and acceleration bounds, and write the samples as JSON.
@@ -110,7 +122,9 @@ fn main() -> ExitCode {
         }
         Command::Check { trajectory, problem } => cli::check::run(&trajectory, &problem),
         Command::Bench { paths, reps, all, json } => cli::bench::run(&paths, reps, all, json.as_deref()),
-        Command::Node { config } => cli::node::run(&config),
+        Command::Node { config, params_files, params, ros_args } => {
+            cli::node::run(&cli::node::NodeArgs { config, params_files, params, ros_args })
+        }
         Command::Retime(args) => cli::retime::run(&args),
         Command::Robot(cli::robot::RobotCommand::Check(a)) => cli::robot::check(&a),
         Command::Robot(cli::robot::RobotCommand::Bench(a)) => cli::robot::bench(&a),

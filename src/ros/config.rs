@@ -9,6 +9,7 @@ use nalgebra::Isometry3;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use thiserror::Error;
 
 /// Where the node's regions come from.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -228,59 +229,115 @@ fn topic_ok(t: &str) -> bool {
         })
 }
 
+/// A setting out of its range, or at odds with another one.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("{field}: {why}")]
+pub struct InvalidSetting {
+    /// The setting's key (`planner.h_min`, as in the file and the ROS parameter's name).
+    pub field: String,
+    /// Why.
+    pub why: String,
+}
+
+fn invalid(field: &str, why: String) -> Result<(), InvalidSetting> {
+    Err(InvalidSetting { field: field.into(), why })
+}
+
+fn positive(field: &str, x: f64) -> Result<(), InvalidSetting> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        invalid(field, format!("{x} must be > 0"))
+    }
+}
+
+fn non_negative(field: &str, x: f64) -> Result<(), InvalidSetting> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(())
+    } else {
+        invalid(field, format!("{x} must be ≥ 0"))
+    }
+}
+
+fn within(field: &str, x: usize, range: std::ops::RangeInclusive<usize>) -> Result<(), InvalidSetting> {
+    if range.contains(&x) {
+        Ok(())
+    } else {
+        invalid(field, format!("{x} is not in {}..={}", range.start(), range.end()))
+    }
+}
+
+impl NodeConfig {
+    /// Checks every setting's range and the settings that depend on each other.
+    pub fn validate(&self) -> Result<(), InvalidSetting> {
+        if !topic_ok(&format!("/{}", self.node_name)) || self.node_name.contains('/') {
+            return invalid("node_name", format!("`{}` is not a ROS 2 node name", self.node_name));
+        }
+        for (k, t) in [
+            ("joint_states_topic", &self.joint_states_topic),
+            ("robot_description_topic", &self.robot_description_topic),
+            ("collision_object_topic", &self.collision_object_topic),
+        ] {
+            if !topic_ok(t) {
+                return invalid(k, format!("`{t}` is not an absolute ROS 2 topic name"));
+            }
+        }
+        within("trajectory_max_points", self.trajectory_max_points, 2..=100_000)?;
+        positive("trajectory_period_s", self.trajectory_period_s)?;
+        let p = &self.planner;
+        within("planner.order", p.order, 1..=12)?;
+        positive("planner.h_min", p.h_min)?;
+        positive("planner.h_max", p.h_max)?;
+        positive("planner.time_limit_s", p.time_limit_s)?;
+        non_negative("planner.time_weight", p.time_weight)?;
+        non_negative("planner.path_length_weight", p.path_length_weight)?;
+        non_negative("planner.smoothness_weight", p.smoothness_weight)?;
+        within("planner.smoothness_order", p.smoothness_order, 1..=12)?;
+        within("planner.max_rounded_paths", p.solver.max_rounded_paths, 1..=1000)?;
+        within("planner.local_search", p.solver.local_search, 0..=100)?;
+        if p.h_min >= p.h_max {
+            return invalid("planner.h_min", format!("{} is not below h_max {}", p.h_min, p.h_max));
+        }
+        if p.continuity_order >= p.order {
+            return invalid(
+                "planner.continuity_order",
+                format!("{} must be below the order {}", p.continuity_order, p.order),
+            );
+        }
+        if p.smoothness_weight > 0.0 && p.smoothness_order > p.order {
+            return invalid(
+                "planner.smoothness_order",
+                format!("{} is above the order {}: that derivative is zero", p.smoothness_order, p.order),
+            );
+        }
+        let o = &self.obstacles;
+        positive("obstacles.min_distance_m", o.min_distance_m)?;
+        positive("obstacles.influence_m", o.influence_m)?;
+        positive("obstacles.check_dt_s", o.check_dt_s)?;
+        non_negative("obstacles.latency_s", o.latency_s)?;
+        non_negative("obstacles.coalesce_s", o.coalesce_s)?;
+        non_negative("obstacles.stop_latency_s", o.stop_latency_s)
+    }
+}
+
 /// Reads and validates the configuration at `path`.
 pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
     let f: File = read_yaml(path)?;
     let bad = |field: &str, why: String| FileError::invalid(path, field, why);
     let dir = path.parent().unwrap_or(Path::new("."));
     let resolve = |q: &Path| if q.is_absolute() { q.to_path_buf() } else { dir.join(q) };
-    if !topic_ok(&format!("/{}", f.node_name)) || f.node_name.contains('/') {
-        return Err(bad("node_name", format!("`{}` is not a ROS 2 node name", f.node_name)));
-    }
-    for (k, t) in [
-        ("joint_states_topic", &f.joint_states_topic),
-        ("robot_description_topic", &f.robot_description_topic),
-        ("collision_object_topic", &f.collision_object_topic),
-    ] {
-        if !topic_ok(t) {
-            return Err(bad(k, format!("`{t}` is not an absolute ROS 2 topic name")));
-        }
-    }
-    if !(2..=100_000).contains(&f.trajectory_max_points) {
-        return Err(bad(
-            "trajectory_max_points",
-            format!("{} is not in 2..=100000", f.trajectory_max_points),
-        ));
-    }
-    if !(f.trajectory_period_s.is_finite() && f.trajectory_period_s > 0.0) {
-        return Err(bad("trajectory_period_s", format!("{} must be > 0", f.trajectory_period_s)));
-    }
     let d = PlannerDefaults::default();
     let pf = &f.planner;
-    let pos = |k: &str, v: Option<f64>, def: f64| match v {
-        Some(x) if !(x.is_finite() && x > 0.0) => Err(bad(k, format!("{x} must be > 0"))),
-        Some(x) => Ok(x),
-        None => Ok(def),
-    };
-    let nonneg = |k: &str, v: Option<f64>, def: f64| match v {
-        Some(x) if !(x.is_finite() && x >= 0.0) => Err(bad(k, format!("{x} must be ≥ 0"))),
-        Some(x) => Ok(x),
-        None => Ok(def),
-    };
     let planner = PlannerDefaults {
         order: pf.order.unwrap_or(d.order),
-        h_min: pos("planner.h_min", pf.h_min, d.h_min)?,
-        h_max: pos("planner.h_max", pf.h_max, d.h_max)?,
+        h_min: pf.h_min.unwrap_or(d.h_min),
+        h_max: pf.h_max.unwrap_or(d.h_max),
         continuity_order: pf.continuity_order.unwrap_or(d.continuity_order),
-        time_weight: nonneg("planner.time_weight", pf.time_weight, d.time_weight)?,
-        path_length_weight: nonneg(
-            "planner.path_length_weight",
-            pf.path_length_weight,
-            d.path_length_weight,
-        )?,
-        smoothness_weight: nonneg("planner.smoothness_weight", pf.smoothness_weight, d.smoothness_weight)?,
+        time_weight: pf.time_weight.unwrap_or(d.time_weight),
+        path_length_weight: pf.path_length_weight.unwrap_or(d.path_length_weight),
+        smoothness_weight: pf.smoothness_weight.unwrap_or(d.smoothness_weight),
         smoothness_order: pf.smoothness_order.unwrap_or(d.smoothness_order),
-        time_limit_s: pos("planner.time_limit_s", pf.time_limit_s, d.time_limit_s)?,
+        time_limit_s: pf.time_limit_s.unwrap_or(d.time_limit_s),
         solver: SolverOptions {
             nonlinear: pf.nonlinear.unwrap_or(true),
             max_rounded_paths: pf.max_rounded_paths.unwrap_or(d.solver.max_rounded_paths),
@@ -288,18 +345,6 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
             ..d.solver.clone()
         },
     };
-    if planner.order < 1 || planner.order > 12 {
-        return Err(bad("planner.order", format!("{} is not in 1..=12", planner.order)));
-    }
-    if planner.h_min >= planner.h_max {
-        return Err(bad("planner.h_min", format!("{} is not below h_max {}", planner.h_min, planner.h_max)));
-    }
-    if planner.continuity_order >= planner.order {
-        return Err(bad(
-            "planner.continuity_order",
-            format!("{} must be below the order", planner.continuity_order),
-        ));
-    }
     let regions = match (&f.regions_file, &f.regions_build) {
         (Some(p), None) => RegionSource::File(resolve(p)),
         (None, Some(p)) => RegionSource::Build(resolve(p)),
@@ -313,14 +358,14 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
     let od = ObstacleSettings::default();
     let of = &f.obstacles;
     let obstacles = ObstacleSettings {
-        min_distance_m: pos("obstacles.min_distance_m", of.min_distance_m, od.min_distance_m)?,
-        influence_m: pos("obstacles.influence_m", of.influence_m, od.influence_m)?,
-        check_dt_s: pos("obstacles.check_dt_s", of.check_dt_s, od.check_dt_s)?,
+        min_distance_m: of.min_distance_m.unwrap_or(od.min_distance_m),
+        influence_m: of.influence_m.unwrap_or(od.influence_m),
+        check_dt_s: of.check_dt_s.unwrap_or(od.check_dt_s),
         replan: of.replan.unwrap_or(od.replan),
         replan_from: of.replan_from.unwrap_or(od.replan_from),
-        latency_s: nonneg("obstacles.latency_s", of.latency_s, od.latency_s)?,
-        coalesce_s: nonneg("obstacles.coalesce_s", of.coalesce_s, od.coalesce_s)?,
-        stop_latency_s: nonneg("obstacles.stop_latency_s", of.stop_latency_s, od.stop_latency_s)?,
+        latency_s: of.latency_s.unwrap_or(od.latency_s),
+        coalesce_s: of.coalesce_s.unwrap_or(od.coalesce_s),
+        stop_latency_s: of.stop_latency_s.unwrap_or(od.stop_latency_s),
         scene_obstacles: of.scene_obstacles.unwrap_or(matches!(regions, RegionSource::Build(_))),
     };
     let mut static_transforms = BTreeMap::new();
@@ -330,7 +375,7 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
             .map_err(|e| bad(&format!("static_transforms.{frame}"), e.to_string()))?;
         static_transforms.insert(frame.clone(), x);
     }
-    Ok(NodeConfig {
+    let cfg = NodeConfig {
         node_name: f.node_name,
         robot_description_file: f.robot_description_file.as_deref().map(resolve),
         regions,
@@ -346,7 +391,9 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
         base_frame: f.base_frame,
         static_transforms,
         obstacles,
-    })
+    };
+    cfg.validate().map_err(|e| bad(&e.field, e.why))?;
+    Ok(cfg)
 }
 
 #[cfg(test)]

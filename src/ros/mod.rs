@@ -9,6 +9,8 @@ pub mod joints;
 pub mod msgs;
 pub mod node;
 pub mod objects;
+pub mod param_services;
+pub mod params;
 pub mod regions;
 pub mod repair;
 pub mod replan;

@@ -9,6 +9,7 @@ use super::config::{Mapping, NodeConfig, RegionSource};
 use super::grower::Grower;
 use super::jobs::{build_problem, outside_points, plan_problem, PlanContext, Planned};
 use super::msgs::*;
+use super::param_services::ParamServers;
 use super::regions::read_region_file;
 use super::response::error_response;
 use super::scene_msgs::*;
@@ -121,9 +122,14 @@ enum Done {
 }
 
 async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
+    // The configuration as it is now: the run-time parameters change it.
+    let mut live = cfg.clone();
     let context = Context::new().map_err(ros)?;
     let mut node = context
-        .new_node(NodeName::new("/", &cfg.node_name).map_err(ros)?, NodeOptions::new().enable_rosout(true))
+        .new_node(
+            NodeName::new("/", &cfg.node_name).map_err(ros)?,
+            NodeOptions::new().enable_rosout(true).start_parameter_services(false),
+        )
         .map_err(ros)?;
     tokio::task::spawn_local(node.spinner().map_err(ros)?.spin());
     let latched = reliable(1, Durability::TransientLocal);
@@ -159,9 +165,11 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
             &private("plan")?,
             &ServiceTypeName::new("gcs_planner_msgs", "PlanTrajectory"),
             service_qos.clone(),
-            service_qos,
+            service_qos.clone(),
         )
         .map_err(ros)?;
+    let params =
+        ParamServers::new(&mut node, &cfg.node_name, mapping, &service_qos).map_err(NodeError::Ros)?;
     info!(node = cfg.node_name.as_str(), mapping = ?cfg.service_mapping, "serving /{}/plan", cfg.node_name);
     let publish_status = |state: &State| {
         if let Err(e) = status_pub.publish(state.status(&cfg.node_name)) {
@@ -181,6 +189,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
     let mut js_stream = std::pin::pin!(js_sub.async_stream());
     let mut obj_stream = std::pin::pin!(obj_sub.async_stream());
     let mut requests = std::pin::pin!(server.receive_request_stream());
+    let mut param_calls = params.calls();
     let mut pending = FuturesUnordered::new();
     let mut tick = tokio::time::interval(std::time::Duration::from_secs(1));
     let mut fast = tokio::time::interval(std::time::Duration::from_millis(10));
@@ -196,7 +205,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
         tokio::select! {
             Some(msg) = desc_stream.next() => match msg {
                 Ok((m, _)) => {
-                    state.set_robot(&m.data, &cfg.robot_description_topic, cfg);
+                    state.set_robot(&m.data, &cfg.robot_description_topic, &live);
                     publish_status(&state);
                 }
                 Err(e) => warn!("robot_description: unreadable sample: {e:?}"),
@@ -216,7 +225,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                 Ok((id, req)) => {
                     let received = Instant::now();
                     state.refresh_setup();
-                    match (state.prepare(&req, cfg), state.context(cfg)) {
+                    match (state.prepare(&req, &live), state.context(&live)) {
                         (Ok(problem), Some(ctx)) => {
                             let job = tokio::task::spawn_blocking(move || {
                                 let planned = plan_problem(&req, &problem, &ctx, Header::default());
@@ -248,6 +257,11 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                     }
                 }
                 Err(e) => warn!("plan: unreadable request: {e:?}"),
+            },
+            Some(call) = param_calls.next() => {
+                if params.answer(call, &mut live).await {
+                    state.retune(&live);
+                }
             },
             Some(done) = pending.next(), if !pending.is_empty() => {
                 let Ok(done) = done else {
@@ -287,11 +301,11 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                 publish_status(&state);
             },
             _ = fast.tick() => {
-                if !state.watching && state.settle(cfg.obstacles.coalesce_s, Instant::now()) {
-                    if let (Some(plan), Some(ctx)) = (state.active.clone(), state.context(cfg)) {
+                if !state.watching && state.settle(live.obstacles.coalesce_s, Instant::now()) {
+                    if let (Some(plan), Some(ctx)) = (state.active.clone(), state.context(&live)) {
                         state.watching = true;
                         state.checks += 1;
-                        let (setup, settings, latest) = (state.setup.clone(), cfg.obstacles.clone(), state.latest.clone());
+                        let (setup, settings, latest) = (state.setup.clone(), live.obstacles.clone(), state.latest.clone());
                         let update = state.last_update;
                         let job = tokio::task::spawn_blocking(move || {
                             let w = watch(&plan, setup.as_ref(), &ctx, &settings, latest.as_ref(), Instant::now());

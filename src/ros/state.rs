@@ -224,6 +224,17 @@ impl State {
         true
     }
 
+    /// Takes the obstacle settings of `cfg` (set while running): the robot's setup is rebuilt
+    /// with them and the active trajectory checked again.
+    pub fn retune(&mut self, cfg: &NodeConfig) {
+        if self.world.as_mut().is_some_and(|w| w.retune(&cfg.obstacles)) {
+            self.versions.0 += 1;
+            if self.active.is_some() {
+                self.changed_at.get_or_insert(Instant::now());
+            }
+        }
+    }
+
     /// Rebuilds the robot setup if objects changed since it was built (plan requests use the
     /// objects as they are, not as of the last coalesced check).
     pub fn refresh_setup(&mut self) {

@@ -6,7 +6,7 @@
 //! certified against them keep the robot clear (thesis 4.3.2: minimum-distance constraints are
 //! for what the regions don't know); regions built here are only probabilistically free.
 
-use super::config::NodeConfig;
+use super::config::{NodeConfig, ObstacleSettings};
 use super::objects::{ObjectChange, ObjectError, ObjectFrames, WorldObjects};
 use super::scene_msgs::CollisionObject;
 use crate::robot::{MeshResolver, RobotModel, RobotScene, SceneFile};
@@ -90,6 +90,14 @@ impl CollisionWorld {
             influence_m: o.influence_m,
             check_dt_s: o.check_dt_s,
         })
+    }
+
+    /// Takes the minimum distance, influence and check period of `o`; whether they changed.
+    pub fn retune(&mut self, o: &ObstacleSettings) -> bool {
+        let next = (o.min_distance_m, o.influence_m, o.check_dt_s);
+        let changed = next != (self.min_distance_m, self.influence_m, self.check_dt_s);
+        (self.min_distance_m, self.influence_m, self.check_dt_s) = next;
+        changed
     }
 
     /// Applies a collision object message (nothing changes on error).

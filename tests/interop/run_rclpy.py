@@ -9,6 +9,8 @@ then:
   - receives the same trajectory on /gcs_planner/trajectory;
   - sends a NaN goal and expects INVALID_GOAL_CONSTRAINTS (-16) with a message, and then that
     the node still serves;
+  - reads, describes and sets the node's parameters with rclpy's parameter client, and starts a
+    second node with a ROS parameter file and -p overrides (rclpy_params.py);
   - runs examples/rclpy_plan.py (the README's example) and the demo client against it;
   - sends SIGTERM and expects the node to exit 0 and log it.
 Prints one line per check and `N passed, M failed`; exits 1 on a failure.
@@ -32,6 +34,9 @@ from gcs_planner_msgs.msg import JointGoal
 from gcs_planner_msgs.srv import PlanTrajectory
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from rclpy_params import check_parameters, started_with_params  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 NAMES = [f"iiwa_joint_{i}" for i in range(1, 8)]
@@ -173,6 +178,9 @@ def main():
                   "" if r is None else f"{r.error_code}: {r.message}")
             r = call(node, client, request(start, [goal]), 60.0)
             check("still serving after the refusal", r is not None and r.error_code == 1)
+            # The node's configuration as ROS parameters.
+            check_parameters(check, node, lambda req: call(node, client, req, 60.0), request, start, goal)
+            started_with_params(check, node, args.node, bundled, env)
             # The README's example, as a user runs it.
             example = subprocess.run([sys.executable, os.path.join(REPO, "examples", "rclpy_plan.py")],
                                      capture_output=True, text=True, timeout=120)
