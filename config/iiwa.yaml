@@ -7,6 +7,8 @@ trajectory_period_s: 0.01
 trajectory_max_points: 200                    # messages stay < 64 KiB (RustDDS -> Cyclone limit, measured)
 joint_states_topic: /joint_states
 robot_description_topic: /robot_description
+motion_plan_service: /plan_kinematic_path      # MoveIt's GetMotionPlan, as move_group serves it ('' : off)
+planning_group: manipulator                   # its group_name (empty also means this group)
 planner:
   order: 5
   h_min: 0.001

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs ROS 2 Jazzy's Python stack from PyPI into a venv (rclpy over rmw_fastrtps_cpp, Jazzy's
 # default RMW; the message packages; colcon and the message generators) and builds this
-# repository's interface package msg/ (gcs_planner_msgs) with colcon. Both are cached: a second
-# run with the same package list and msg/ does nothing.
+# repository's interface package msg/ (gcs_planner_msgs) with colcon, with the test-only
+# moveit_msgs subset. Both are cached: a second run with the same package list and
+# interfaces does nothing.
 #
 #   eval "$(launch_scripts/install_ros.sh)"   # then $GCS_ROS_PYTHON has rclpy and our messages
 #
@@ -55,11 +56,21 @@ for pair in "/opt/python/cp311-cp311/include/python3.11:$py_inc" \
   fi
 done
 
-# Build msg/ when it changed since the last build.
-msg_hash="$(cd "$repo/msg" && find . -type f -print0 | sort -z | xargs -0 sha256sum | sha256sum | cut -d' ' -f1)"
+# Build msg/ and the tests' moveit_msgs (not on PyPI; built from the definitions vendored in
+# tests/data/ros_interfaces) when they changed since the last build.
+test_pkgs="$repo/tests/interop/ros_packages"
+vendored="$repo/tests/data/ros_interfaces"
+msg_hash="$(cd "$repo" && find msg "$test_pkgs" "$vendored/moveit_msgs" "$vendored/object_recognition_msgs" -type f -print0 \
+  | sort -z | xargs -0 sha256sum | sha256sum | cut -d' ' -f1)"
 if [ "$(cat "$ws/.gcs-planner-msg" 2>/dev/null)" != "$msg_hash" ]; then
   rm -rf "$ws" && mkdir -p "$ws/src"
   cp -r "$repo/msg" "$ws/src/gcs_planner_msgs"
+  for pkg in object_recognition_msgs moveit_msgs; do
+    cp -r "$test_pkgs/$pkg" "$ws/src/$pkg"
+    mkdir -p "$ws/src/$pkg/msg" "$ws/src/$pkg/srv"
+    cp "$vendored/$pkg"/*.msg "$ws/src/$pkg/msg/"
+    cp "$vendored/$pkg"/*.srv "$ws/src/$pkg/srv/" 2>/dev/null || true
+  done
   site="$("$venv/bin/python" -c 'import site; print(site.getsitepackages()[0])')"
   (
     cd "$ws"

@@ -4,6 +4,7 @@
 //! type is serialized through a serde serializer that records its shape (field names, order,
 //! primitive kinds, element types), which is what a CDR encoder walks.
 
+use gcs_planner::ros::moveit_msgs::*;
 use gcs_planner::ros::msgs::*;
 use gcs_planner::ros::scene_msgs::*;
 use serde::ser::{self, Serialize};
@@ -287,8 +288,18 @@ fn all_definitions() -> Defs {
         for entry in std::fs::read_dir(std.join(pkg)).expect("standard definitions").flatten() {
             let path = entry.path();
             let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or_default().to_string();
+            let ext = path.extension().and_then(|e| e.to_str()).unwrap_or_default();
+            if ext != "msg" && ext != "srv" {
+                continue;
+            }
             let text = std::fs::read_to_string(&path).expect("readable");
-            defs.insert(format!("{pkg}/msg/{stem}"), fields(&text));
+            if ext == "srv" {
+                let (req, resp) = text.split_once("\n---").expect("a service has ---");
+                defs.insert(format!("{pkg}/srv/{stem}_Request"), fields(req));
+                defs.insert(format!("{pkg}/srv/{stem}_Response"), fields(resp));
+            } else {
+                defs.insert(format!("{pkg}/msg/{stem}"), fields(&text));
+            }
         }
     }
     defs
@@ -510,4 +521,128 @@ fn the_package_lists_every_interface_it_defines() {
             assert!(cmake.contains(&format!("\"{name}\"")), "{name} missing from rosidl_generate_interfaces");
         }
     }
+}
+
+fn sample_robot_state() -> RobotState {
+    RobotState {
+        joint_state: sample_state(),
+        multi_dof_joint_state: MultiDofJointState {
+            joint_names: vec![String::new()],
+            transforms: vec![Transform::default()],
+            twist: vec![Twist::default()],
+            wrench: vec![Wrench::default()],
+            ..MultiDofJointState::default()
+        },
+        attached_collision_objects: vec![AttachedCollisionObject {
+            object: sample_object(),
+            touch_links: vec![String::new()],
+            detach_posture: sample_trajectory(),
+            ..AttachedCollisionObject::default()
+        }],
+        is_diff: false,
+    }
+}
+
+fn sample_robot_trajectory() -> RobotTrajectory {
+    RobotTrajectory {
+        joint_trajectory: sample_trajectory(),
+        multi_dof_joint_trajectory: MultiDofJointTrajectory {
+            joint_names: vec![String::new()],
+            points: vec![MultiDofJointTrajectoryPoint {
+                transforms: vec![Transform::default()],
+                velocities: vec![Twist::default()],
+                accelerations: vec![Twist::default()],
+                ..MultiDofJointTrajectoryPoint::default()
+            }],
+            ..MultiDofJointTrajectory::default()
+        },
+    }
+}
+
+fn sample_constraints() -> Constraints {
+    let o = sample_object();
+    Constraints {
+        joint_constraints: vec![JointConstraint::default()],
+        position_constraints: vec![PositionConstraint {
+            constraint_region: BoundingVolume {
+                primitives: o.primitives.clone(),
+                primitive_poses: o.primitive_poses.clone(),
+                meshes: o.meshes.clone(),
+                mesh_poses: o.mesh_poses.clone(),
+            },
+            ..PositionConstraint::default()
+        }],
+        orientation_constraints: vec![OrientationConstraint::default()],
+        visibility_constraints: vec![VisibilityConstraint::default()],
+        ..Constraints::default()
+    }
+}
+
+fn sample_motion_plan_request() -> MotionPlanRequest {
+    MotionPlanRequest {
+        start_state: sample_robot_state(),
+        goal_constraints: vec![sample_constraints()],
+        path_constraints: sample_constraints(),
+        trajectory_constraints: TrajectoryConstraints { constraints: vec![sample_constraints()] },
+        reference_trajectories: vec![GenericTrajectory {
+            joint_trajectory: vec![sample_trajectory()],
+            cartesian_trajectory: vec![CartesianTrajectory {
+                points: vec![CartesianTrajectoryPoint::default()],
+                ..CartesianTrajectory::default()
+            }],
+            ..GenericTrajectory::default()
+        }],
+        ..MotionPlanRequest::default()
+    }
+}
+
+#[test]
+fn every_moveit_message_type_has_the_fields_of_its_definition() {
+    let defs = all_definitions();
+    let req = sample_motion_plan_request();
+    check(&defs, &Vector3::default());
+    check(&defs, &Transform::default());
+    check(&defs, &Twist::default());
+    check(&defs, &Wrench::default());
+    check(&defs, &Accel::default());
+    check(&defs, &PoseStamped::default());
+    check(&defs, &req.start_state.multi_dof_joint_state);
+    let traj = sample_robot_trajectory();
+    check(&defs, &traj.multi_dof_joint_trajectory.points[0]);
+    check(&defs, &traj.multi_dof_joint_trajectory);
+    check(&defs, &req.start_state.attached_collision_objects[0]);
+    check(&defs, &req.start_state);
+    check(&defs, &traj);
+    let c = &req.goal_constraints[0];
+    check(&defs, &c.joint_constraints[0]);
+    check(&defs, &c.position_constraints[0].constraint_region);
+    check(&defs, &c.position_constraints[0]);
+    check(&defs, &c.orientation_constraints[0]);
+    check(&defs, &c.visibility_constraints[0]);
+    check(&defs, c);
+    check(&defs, &WorkspaceParameters::default());
+    check(&defs, &req.trajectory_constraints);
+    let generic = &req.reference_trajectories[0];
+    check(&defs, &generic.cartesian_trajectory[0].points[0].point);
+    check(&defs, &generic.cartesian_trajectory[0].points[0]);
+    check(&defs, &generic.cartesian_trajectory[0]);
+    check(&defs, generic);
+    check(&defs, &req);
+    check(&defs, &MoveItErrorCodes::default());
+    let resp = MotionPlanResponse {
+        trajectory_start: sample_robot_state(),
+        trajectory: sample_robot_trajectory(),
+        ..MotionPlanResponse::default()
+    };
+    check(&defs, &resp);
+    check(&defs, &GetMotionPlanRequest { motion_plan_request: req });
+    check(&defs, &GetMotionPlanResponse { motion_plan_response: resp });
+    check(
+        &defs,
+        &DisplayTrajectory {
+            trajectory: vec![sample_robot_trajectory()],
+            trajectory_start: sample_robot_state(),
+            ..DisplayTrajectory::default()
+        },
+    );
 }

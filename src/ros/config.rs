@@ -157,6 +157,18 @@ struct File {
     static_transforms: BTreeMap<String, PoseFile>,
     #[serde(default)]
     obstacles: ObstacleFile,
+    #[serde(default = "default_planning_group")]
+    planning_group: String,
+    #[serde(default = "default_motion_plan_service")]
+    motion_plan_service: String,
+}
+
+fn default_planning_group() -> String {
+    "manipulator".into()
+}
+
+fn default_motion_plan_service() -> String {
+    "/plan_kinematic_path".into()
 }
 
 fn default_collision_object() -> String {
@@ -217,6 +229,12 @@ pub struct NodeConfig {
     pub static_transforms: BTreeMap<String, Isometry3<f64>>,
     /// Minimum distance and replanning.
     pub obstacles: ObstacleSettings,
+    /// The MoveIt planning group the node plans for (`group_name` of `GetMotionPlan`; an empty
+    /// one also means it).
+    pub planning_group: String,
+    /// Where `moveit_msgs/srv/GetMotionPlan` is served (`/plan_kinematic_path`, as
+    /// `move_group` does; empty: not served).
+    pub motion_plan_service: String,
 }
 
 fn topic_ok(t: &str) -> bool {
@@ -281,6 +299,15 @@ impl NodeConfig {
             if !topic_ok(t) {
                 return invalid(k, format!("`{t}` is not an absolute ROS 2 topic name"));
             }
+        }
+        if !self.motion_plan_service.is_empty() && !topic_ok(&self.motion_plan_service) {
+            return invalid(
+                "motion_plan_service",
+                format!("`{}` is not an absolute ROS 2 service name (or empty)", self.motion_plan_service),
+            );
+        }
+        if self.planning_group.is_empty() {
+            return invalid("planning_group", "empty".into());
         }
         within("trajectory_max_points", self.trajectory_max_points, 2..=100_000)?;
         positive("trajectory_period_s", self.trajectory_period_s)?;
@@ -391,6 +418,8 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
         base_frame: f.base_frame,
         static_transforms,
         obstacles,
+        planning_group: f.planning_group,
+        motion_plan_service: f.motion_plan_service,
     };
     cfg.validate().map_err(|e| bad(&e.field, e.why))?;
     Ok(cfg)
@@ -448,6 +477,13 @@ mod tests {
         assert!(try_one("regions_file: r.json\nplanner: {h_min: -1}\n")
             .unwrap_err()
             .contains("planner.h_min"));
+        assert!(try_one("regions_file: r.json\nmotion_plan_service: plan kinematic\n")
+            .unwrap_err()
+            .contains("motion_plan_service"));
+        assert!(try_one("regions_file: r.json\nmotion_plan_service: ''\n").is_ok());
+        assert!(try_one("regions_file: r.json\nplanning_group: ''\n")
+            .unwrap_err()
+            .contains("planning_group"));
         assert!(try_one("regions_file: r.json\nservice_mapping: zenoh\n")
             .unwrap_err()
             .contains("service_mapping"));

@@ -229,6 +229,14 @@ pub mod error_codes {
     pub const START_STATE_INVALID: i32 = -26;
     /// A goal is outside every region.
     pub const GOAL_STATE_INVALID: i32 = -27;
+    /// The planning group is not the node's.
+    pub const INVALID_GROUP_NAME: i32 = -15;
+    /// A constraint names a link the robot does not have.
+    pub const INVALID_LINK_NAME: i32 = -18;
+    /// A constraint's frame is not one the node knows.
+    pub const FRAME_TRANSFORM_FAILURE: i32 = -21;
+    /// No configuration in the regions reaches a pose goal.
+    pub const NO_IK_SOLUTION: i32 = -31;
 }
 
 interface!(Time, "builtin_interfaces/msg/Time");

@@ -1,6 +1,6 @@
 //! The ROS 2 node (ros2-client, pure Rust): subscribes to the robot description, joint
-//! states and collision objects, serves `/<node>/plan` (`gcs_planner_msgs/srv/PlanTrajectory`),
-//! publishes each planned trajectory on `/<node>/trajectory` and its state on `/<node>/status`.
+//! states and collision objects, serves `/<node>/plan` (`gcs_planner_msgs/srv/PlanTrajectory`)
+//! and MoveIt's `GetMotionPlan` (on `/plan_kinematic_path`), publishes each planned trajectory on `/<node>/trajectory` and its state on `/<node>/status`.
 //! After obstacle updates (coalesced) it checks the active trajectory and replans it when an
 //! obstacle comes within `min_distance`. Planning runs on blocking worker threads; the
 //! message loop never waits for it, and at most one check or replan runs at a time.
@@ -8,6 +8,8 @@
 use super::config::{Mapping, NodeConfig, RegionSource};
 use super::grower::Grower;
 use super::jobs::{build_problem, outside_points, plan_problem, PlanContext, Planned};
+use super::motion_plan::{motion_response, refusal};
+use super::moveit_msgs::{GetMotionPlanRequest, GetMotionPlanResponse};
 use super::msgs::*;
 use super::param_services::ParamServers;
 use super::regions::read_region_file;
@@ -19,7 +21,7 @@ use super::world::node_scene;
 use futures::stream::{FuturesUnordered, StreamExt};
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
-    Context, Message, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile, RmwRequestId,
+    Context, Message, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile, RmwRequestId, Server,
     ServiceMapping, ServiceTypeName, Subscription,
 };
 use std::time::Instant;
@@ -39,6 +41,8 @@ impl Message for BezierTrajectory {}
 impl Message for PlanTrajectoryRequest {}
 impl Message for PlanTrajectoryResponse {}
 impl Message for CollisionObject {}
+impl Message for GetMotionPlanRequest {}
+impl Message for GetMotionPlanResponse {}
 
 /// Why the node could not start.
 #[derive(Debug, Error)]
@@ -106,11 +110,53 @@ pub fn run_node(cfg: &NodeConfig) -> Result<(), NodeError> {
     local.block_on(&rt, serve(cfg, state))
 }
 
+/// Who asked for a plan: where its answer goes.
+#[derive(Debug, Clone, Copy)]
+enum Caller {
+    /// `/<node>/plan`.
+    Plan(RmwRequestId),
+    /// MoveIt's `GetMotionPlan`.
+    Motion(RmwRequestId),
+}
+
+/// The node's services.
+struct Servers {
+    plan: Server<PlanTrajectoryRequest, PlanTrajectoryResponse>,
+    motion: Option<Server<GetMotionPlanRequest, GetMotionPlanResponse>>,
+    group: String,
+}
+
+impl Servers {
+    /// Sends `resp` to `caller`, as MoveIt's response to a `GetMotionPlan` call.
+    async fn reply(&self, caller: Caller, resp: PlanTrajectoryResponse) {
+        let sent = match (caller, &self.motion) {
+            (Caller::Plan(id), _) => self.plan.async_send_response(id, resp).await,
+            (Caller::Motion(id), Some(m)) => {
+                let r = GetMotionPlanResponse { motion_plan_response: motion_response(&resp, &self.group) };
+                m.async_send_response(id, r).await
+            }
+            (Caller::Motion(_), None) => return,
+        };
+        if let Err(e) = sent {
+            warn!("response not sent: {e:?}");
+        }
+    }
+
+    /// Answers a `GetMotionPlan` call that cannot be planned.
+    async fn refuse(&self, id: RmwRequestId, r: &super::request::Rejection) {
+        let Some(m) = &self.motion else { return };
+        let resp = GetMotionPlanResponse { motion_plan_response: refusal(r, &self.group) };
+        if let Err(e) = m.async_send_response(id, resp).await {
+            warn!("response not sent: {e:?}");
+        }
+    }
+}
+
 /// A finished blocking job.
 enum Done {
     /// A planned request.
     Plan {
-        id: RmwRequestId,
+        caller: Caller,
         req: Box<PlanTrajectoryRequest>,
         planned: Box<Planned>,
         received: Instant,
@@ -168,6 +214,26 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
             service_qos.clone(),
         )
         .map_err(ros)?;
+    let motion = if cfg.motion_plan_service.is_empty() {
+        None
+    } else {
+        let m = node
+            .create_server::<GetMotionPlanRequest, GetMotionPlanResponse>(
+                mapping,
+                &abs_name(&cfg.motion_plan_service)?,
+                &ServiceTypeName::new("moveit_msgs", "GetMotionPlan"),
+                service_qos.clone(),
+                service_qos.clone(),
+            )
+            .map_err(ros)?;
+        info!(
+            service = cfg.motion_plan_service.as_str(),
+            group = cfg.planning_group.as_str(),
+            "serving GetMotionPlan"
+        );
+        Some(m)
+    };
+    let servers = Servers { plan: server, motion, group: cfg.planning_group.clone() };
     let params =
         ParamServers::new(&mut node, &cfg.node_name, mapping, &service_qos).map_err(NodeError::Ros)?;
     info!(node = cfg.node_name.as_str(), mapping = ?cfg.service_mapping, "serving /{}/plan", cfg.node_name);
@@ -188,7 +254,10 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
     let mut desc_stream = std::pin::pin!(desc_sub.async_stream());
     let mut js_stream = std::pin::pin!(js_sub.async_stream());
     let mut obj_stream = std::pin::pin!(obj_sub.async_stream());
-    let mut requests = std::pin::pin!(server.receive_request_stream());
+    let mut requests = std::pin::pin!(servers.plan.receive_request_stream());
+    let mut motion_requests = std::pin::pin!(
+        futures::stream::iter(servers.motion.as_ref()).flat_map(|m| m.receive_request_stream())
+    );
     let mut param_calls = params.calls();
     let mut pending = FuturesUnordered::new();
     let mut tick = tokio::time::interval(std::time::Duration::from_secs(1));
@@ -223,40 +292,27 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
             },
             Some(req) = requests.next() => match req {
                 Ok((id, req)) => {
-                    let received = Instant::now();
-                    state.refresh_setup();
-                    match (state.prepare(&req, &live), state.context(&live)) {
-                        (Ok(problem), Some(ctx)) => {
-                            let job = tokio::task::spawn_blocking(move || {
-                                let planned = plan_problem(&req, &problem, &ctx, Header::default());
-                                Done::Plan { id, req: Box::new(req), planned: Box::new(planned), received, regions: None }
-                            });
-                            pending.push(job);
-                        }
-                        (Err(resp), Some(ctx))
-                            if state.grower.is_some()
-                                && [error_codes::START_STATE_INVALID, error_codes::GOAL_STATE_INVALID]
-                                    .contains(&resp.error_code)
-                                && !outside_points(&req, &ctx, state.latest.as_ref()).is_empty() =>
-                        {
-                            let (grower, latest, setup) = (state.grower.clone(), state.latest.clone(), state.setup.clone());
-                            let job = tokio::task::spawn_blocking(move || {
-                                grow_and_plan(id, req, ctx, grower, latest, setup, received)
-                            });
-                            pending.push(job);
-                        }
-                        (Err(resp), _) => {
-                            warn!(request = req.request_id.as_str(), code = resp.error_code, "{}", resp.message);
-                            state.last_error.clone_from(&resp.message);
-                            state.served += 1;
-                            if let Err(e) = server.async_send_response(id, *resp).await {
-                                warn!("response not sent: {e:?}");
-                            }
-                        }
-                        (Ok(_), None) => warn!("no planning context (no robot)"),
+                    if let Some(resp) = accept(&mut state, &live, Caller::Plan(id), req, &mut pending) {
+                        servers.reply(Caller::Plan(id), resp).await;
                     }
                 }
                 Err(e) => warn!("plan: unreadable request: {e:?}"),
+            },
+            Some(req) = motion_requests.next() => match req {
+                Ok((id, req)) => match state.motion_request(&req.motion_plan_request, &live.planning_group) {
+                    Ok(plan) => {
+                        if let Some(resp) = accept(&mut state, &live, Caller::Motion(id), plan, &mut pending) {
+                            servers.reply(Caller::Motion(id), resp).await;
+                        }
+                    }
+                    Err(r) => {
+                        warn!(code = r.code, "GetMotionPlan refused: {}", r.message);
+                        state.last_error.clone_from(&r.message);
+                        state.served += 1;
+                        servers.refuse(id, &r).await;
+                    }
+                },
+                Err(e) => warn!("GetMotionPlan: unreadable request: {e:?}"),
             },
             Some(call) = param_calls.next() => {
                 if params.answer(call, &mut live).await {
@@ -270,7 +326,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                     continue;
                 };
                 match done {
-                    Done::Plan { id, req, planned, received, regions } => {
+                    Done::Plan { caller, req, planned, received, regions } => {
                         if let Some(r) = regions {
                             state.regions = r;
                         }
@@ -289,9 +345,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                             state.last_error.clone_from(&resp.message);
                         }
                         state.served += 1;
-                        if let Err(e) = server.async_send_response(id, resp).await {
-                            warn!("response not sent: {e:?}");
-                        }
+                        servers.reply(caller, resp).await;
                     }
                     Done::Watch { plan_id, watch, update } => {
                         state.watching = false;
@@ -329,9 +383,53 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
     }
 }
 
+/// Starts planning `req` for `caller` on a worker thread (growing regions first where the
+/// start or a goal is outside them); the answer at once when it cannot be planned.
+fn accept(
+    state: &mut State,
+    live: &NodeConfig,
+    caller: Caller,
+    req: PlanTrajectoryRequest,
+    pending: &mut FuturesUnordered<tokio::task::JoinHandle<Done>>,
+) -> Option<PlanTrajectoryResponse> {
+    let received = Instant::now();
+    state.refresh_setup();
+    match (state.prepare(&req, live), state.context(live)) {
+        (Ok(problem), Some(ctx)) => {
+            pending.push(tokio::task::spawn_blocking(move || {
+                let planned = plan_problem(&req, &problem, &ctx, Header::default());
+                Done::Plan { caller, req: Box::new(req), planned: Box::new(planned), received, regions: None }
+            }));
+            None
+        }
+        (Err(resp), Some(ctx))
+            if state.grower.is_some()
+                && [error_codes::START_STATE_INVALID, error_codes::GOAL_STATE_INVALID]
+                    .contains(&resp.error_code)
+                && !outside_points(&req, &ctx, state.latest.as_ref()).is_empty() =>
+        {
+            let (grower, latest, setup) = (state.grower.clone(), state.latest.clone(), state.setup.clone());
+            pending.push(tokio::task::spawn_blocking(move || {
+                grow_and_plan(caller, req, ctx, grower, latest, setup, received)
+            }));
+            None
+        }
+        (Err(resp), _) => {
+            warn!(request = req.request_id.as_str(), code = resp.error_code, "{}", resp.message);
+            state.last_error.clone_from(&resp.message);
+            state.served += 1;
+            Some(*resp)
+        }
+        (Ok(_), None) => {
+            warn!("no planning context (no robot)");
+            None
+        }
+    }
+}
+
 /// Grows regions at the request's start and goals that no region holds, then plans it.
 fn grow_and_plan(
-    id: RmwRequestId,
+    caller: Caller,
     req: PlanTrajectoryRequest,
     mut ctx: PlanContext,
     grower: Option<std::sync::Arc<std::sync::Mutex<Grower>>>,
@@ -364,7 +462,7 @@ fn grow_and_plan(
         }
         None => (fail("no region holds a start or goal".into()), None),
     };
-    Done::Plan { id, req: Box::new(req), planned: Box::new(planned), received, regions }
+    Done::Plan { caller, req: Box::new(req), planned: Box::new(planned), received, regions }
 }
 
 /// Acts on a finished watch of plan `plan_id`.

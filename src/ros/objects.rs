@@ -40,7 +40,8 @@ pub struct ObjectFrames {
 }
 
 impl ObjectFrames {
-    fn to_base(&self, frame: &str) -> Option<Isometry3<f64>> {
+    /// The pose of `frame` in the base frame (a leading `/` is ignored).
+    pub fn to_base(&self, frame: &str) -> Option<Isometry3<f64>> {
         let frame = frame.strip_prefix('/').unwrap_or(frame);
         if frame == self.base {
             return Some(Isometry3::identity());

@@ -204,7 +204,7 @@ macro_rules! count_field {
     };
 }
 
-macro_rules! topic_field {
+macro_rules! text_field {
     ($name:literal, $desc:literal, $field:ident) => {
         Spec {
             name: $name,
@@ -233,7 +233,7 @@ pub static SPECS: &[Spec] = &[
             true => Err("the node runs on the system clock; simulated time is not supported".into()),
         },
     },
-    topic_field!("node_name", "the node's name; its service and topics are /<node_name>/…", node_name),
+    text_field!("node_name", "the node's name; its service and topics are /<node_name>/…", node_name),
     Spec {
         name: "robot_description_file",
         description: "URDF used until /robot_description arrives (empty: none)",
@@ -303,8 +303,8 @@ pub static SPECS: &[Spec] = &[
         2..=100000,
         trajectory_max_points
     ),
-    topic_field!("joint_states_topic", "topic of sensor_msgs/JointState", joint_states_topic),
-    topic_field!("robot_description_topic", "topic of the URDF (std_msgs/String, transient local)", robot_description_topic),
+    text_field!("joint_states_topic", "topic of sensor_msgs/JointState", joint_states_topic),
+    text_field!("robot_description_topic", "topic of the URDF (std_msgs/String, transient local)", robot_description_topic),
     count_field!("planner.order", "Bézier order of the segments", 1..=12, planner.order),
     double_field!("planner.h_min", "shortest segment duration (s), below h_max", POSITIVE, planner.h_min),
     double_field!("planner.h_max", "longest segment duration (s)", POSITIVE, planner.h_max),
@@ -387,7 +387,7 @@ pub static SPECS: &[Spec] = &[
             _ => Err(wrong("a string array", v)),
         },
     },
-    topic_field!("collision_object_topic", "topic of moveit_msgs/CollisionObject updates", collision_object_topic),
+    text_field!("collision_object_topic", "topic of moveit_msgs/CollisionObject updates", collision_object_topic),
     Spec {
         name: "base_frame",
         description: "frame collision objects are posed in (empty: the URDF's root link)",
@@ -400,6 +400,16 @@ pub static SPECS: &[Spec] = &[
             Ok(())
         },
     },
+    text_field!(
+        "planning_group",
+        "the MoveIt planning group of GetMotionPlan requests (an empty group_name also means it)",
+        planning_group
+    ),
+    text_field!(
+        "motion_plan_service",
+        "where moveit_msgs/srv/GetMotionPlan is served (empty: not served)",
+        motion_plan_service
+    ),
     double_field!(
         "obstacles.min_distance_m",
         "minimum distance between the robot and reported obstacles (m)",

@@ -5,10 +5,13 @@ use super::config::NodeConfig;
 use super::grower::Grower;
 use super::jobs::{build_problem, PlanContext};
 use super::joints::{joint_limits_from_urdf, JointLimits};
+use super::motion_plan::{plan_request, MotionContext};
+use super::moveit_msgs::MotionPlanRequest;
 use super::msgs::{error_codes, JointState, PlanTrajectoryRequest, PlanTrajectoryResponse, StringMsg};
 use super::objects::WorldObjects;
 use super::regions::RegionSet;
 use super::replan::ActivePlan;
+use super::request::Rejection;
 use super::response::error_response;
 use super::scene_msgs::CollisionObject;
 use super::world::CollisionWorld;
@@ -281,6 +284,28 @@ impl State {
             )));
         };
         build_problem(req, &ctx, self.latest.as_ref(), self.setup.as_ref())
+    }
+
+    /// The node's request for MoveIt's `req` in planning group `group`, or why it cannot be
+    /// planned.
+    pub fn motion_request(
+        &self,
+        req: &MotionPlanRequest,
+        group: &str,
+    ) -> Result<PlanTrajectoryRequest, Rejection> {
+        let Some(limits) = &self.limits else {
+            return Err(Rejection { code: error_codes::FAILURE, message: "no robot description yet".into() });
+        };
+        let to_base = |f: &str| self.world.as_ref().and_then(|w| w.to_base(f));
+        let ctx = MotionContext {
+            group,
+            limits,
+            latest: self.latest.as_ref(),
+            model: self.world.as_ref().map(|w| w.model()),
+            regions: &self.regions.regions,
+            to_base: &to_base,
+        };
+        plan_request(req, &ctx)
     }
 
     /// Makes a solved plan the active one.

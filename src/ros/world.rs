@@ -110,6 +110,16 @@ impl CollisionWorld {
         &self.frames.base
     }
 
+    /// The robot model.
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+
+    /// The pose of `frame` (the base frame or a static transform) in the base frame.
+    pub fn to_base(&self, frame: &str) -> Option<nalgebra::Isometry3<f64>> {
+        self.frames.to_base(frame)
+    }
+
     /// The robot among the reported objects (and the scene's obstacles, when kept) with
     /// their minimum distance; `None` without any (the regions alone then).
     pub fn setup(&self) -> Result<Option<Arc<RobotSetup>>, String> {

@@ -9,6 +9,8 @@ then:
   - receives the same trajectory on /gcs_planner/trajectory;
   - sends a NaN goal and expects INVALID_GOAL_CONSTRAINTS (-16) with a message, and then that
     the node still serves;
+  - calls MoveIt's GetMotionPlan on /plan_kinematic_path with a joint goal and a pose goal, and
+    with unsupported fields (rclpy_moveit.py);
   - reads, describes and sets the node's parameters with rclpy's parameter client, and starts a
     second node with a ROS parameter file and -p overrides (rclpy_params.py);
   - runs examples/rclpy_plan.py (the README's example) and the demo client against it;
@@ -36,6 +38,7 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from rclpy_moveit import check_motion_plan  # noqa: E402
 from rclpy_params import check_parameters, started_with_params  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -178,6 +181,9 @@ def main():
                   "" if r is None else f"{r.error_code}: {r.message}")
             r = call(node, client, request(start, [goal]), 60.0)
             check("still serving after the refusal", r is not None and r.error_code == 1)
+            # MoveIt's planning service.
+            check_motion_plan(check, node, lambda c, req: call(node, c, req, 60.0), start, goal, limits,
+                              check_trajectory)
             # The node's configuration as ROS parameters.
             check_parameters(check, node, lambda req: call(node, client, req, 60.0), request, start, goal)
             started_with_params(check, node, args.node, bundled, env)
