@@ -34,6 +34,11 @@ pkgs=()
 for p in "${runtime[@]}" "${generators[@]}" "${ament[@]}"; do pkgs+=("ros-jazzy-$p"); done
 pkgs+=(colcon-core colcon-cmake colcon-ros colcon-library-path cmake numpy lark empy==3.3.4 catkin-pkg)
 
+# One install at a time (clones of the repository share the cache).
+mkdir -p "$(dirname "$venv")"
+exec 9>"$venv.lock"
+flock 9
+
 stamp="$venv/.gcs-planner-packages"
 want="$(printf '%s\n' "${pkgs[@]}" | sort | sha256sum | cut -d' ' -f1)"
 if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
@@ -60,8 +65,10 @@ done
 # tests/data/ros_interfaces) when they changed since the last build.
 test_pkgs="$repo/tests/interop/ros_packages"
 vendored="$repo/tests/data/ros_interfaces"
-msg_hash="$(cd "$repo" && find msg "$test_pkgs" "$vendored/moveit_msgs" "$vendored/object_recognition_msgs" -type f -print0 \
-  | sort -z | xargs -0 sha256sum | sha256sum | cut -d' ' -f1)"
+# Paths relative to the repository, so that every clone of the same files has the same hash.
+msg_hash="$(cd "$repo" && find msg tests/interop/ros_packages tests/data/ros_interfaces/moveit_msgs \
+  tests/data/ros_interfaces/object_recognition_msgs -type f -print0 | sort -z | xargs -0 sha256sum \
+  | sha256sum | cut -d' ' -f1)"
 if [ "$(cat "$ws/.gcs-planner-msg" 2>/dev/null)" != "$msg_hash" ]; then
   rm -rf "$ws" && mkdir -p "$ws/src"
   cp -r "$repo/msg" "$ws/src/gcs_planner_msgs"

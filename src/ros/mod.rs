@@ -17,6 +17,7 @@ pub mod pose_goal;
 pub mod regions;
 pub mod repair;
 pub mod replan;
+pub mod reply_wait;
 pub mod request;
 pub mod response;
 pub mod scene_msgs;

@@ -13,12 +13,14 @@ use super::moveit_msgs::{GetMotionPlanRequest, GetMotionPlanResponse};
 use super::msgs::*;
 use super::param_services::ParamServers;
 use super::regions::read_region_file;
+use super::reply_wait::{reply_topic, wait_for_reply_reader};
 use super::response::error_response;
 use super::scene_msgs::*;
 use super::state::State;
 use super::watch::{watch, Watch};
 use super::world::node_scene;
 use futures::stream::{FuturesUnordered, StreamExt};
+use ros2_client::dds::rustdds::DomainParticipant;
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
     Context, Message, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile, RmwRequestId, Server,
@@ -119,16 +121,26 @@ enum Caller {
     Motion(RmwRequestId),
 }
 
-/// The node's services.
+/// The node's services, and what replying needs.
 struct Servers {
     plan: Server<PlanTrajectoryRequest, PlanTrajectoryResponse>,
     motion: Option<Server<GetMotionPlanRequest, GetMotionPlanResponse>>,
     group: String,
+    participant: DomainParticipant,
+    mapping: ServiceMapping,
+    /// The reply topics of `plan` and `motion`.
+    reply_topics: [String; 2],
 }
 
 impl Servers {
-    /// Sends `resp` to `caller`, as MoveIt's response to a `GetMotionPlan` call.
+    /// Sends `resp` to `caller`, as MoveIt's response to a `GetMotionPlan` call, once the
+    /// caller's reply reader is known.
     async fn reply(&self, caller: Caller, resp: PlanTrajectoryResponse) {
+        let (id, topic) = match caller {
+            Caller::Plan(id) => (id, &self.reply_topics[0]),
+            Caller::Motion(id) => (id, &self.reply_topics[1]),
+        };
+        wait_for_reply_reader(&self.participant, topic, &id, self.mapping).await;
         let sent = match (caller, &self.motion) {
             (Caller::Plan(id), _) => self.plan.async_send_response(id, resp).await,
             (Caller::Motion(id), Some(m)) => {
@@ -145,6 +157,7 @@ impl Servers {
     /// Answers a `GetMotionPlan` call that cannot be planned.
     async fn refuse(&self, id: RmwRequestId, r: &super::request::Rejection) {
         let Some(m) = &self.motion else { return };
+        wait_for_reply_reader(&self.participant, &self.reply_topics[1], &id, self.mapping).await;
         let resp = GetMotionPlanResponse { motion_plan_response: refusal(r, &self.group) };
         if let Err(e) = m.async_send_response(id, resp).await {
             warn!("response not sent: {e:?}");
@@ -168,8 +181,6 @@ enum Done {
 }
 
 async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
-    // The configuration as it is now: the run-time parameters change it.
-    let mut live = cfg.clone();
     let context = Context::new().map_err(ros)?;
     let mut node = context
         .new_node(
@@ -178,13 +189,16 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
         )
         .map_err(ros)?;
     tokio::task::spawn_local(node.spinner().map_err(ros)?.spin());
+    let node = &mut node;
+    // The configuration as it is now: the run-time parameters change it.
+    let mut live = cfg.clone();
     let latched = reliable(1, Durability::TransientLocal);
     let desc_sub: Subscription<StringMsg> =
-        subscribe(&mut node, &cfg.robot_description_topic, ("std_msgs", "String"), &latched)?;
+        subscribe(node, &cfg.robot_description_topic, ("std_msgs", "String"), &latched)?;
     let js_qos =
         QosProfile::subscription_default().reliability_best_effort().history(History::KeepLast { depth: 10 });
     let js_sub: Subscription<JointState> =
-        subscribe(&mut node, &cfg.joint_states_topic, ("sensor_msgs", "JointState"), &js_qos)?;
+        subscribe(node, &cfg.joint_states_topic, ("sensor_msgs", "JointState"), &js_qos)?;
     let private = |base: &str| Name::new(&format!("/{}", cfg.node_name), base).map_err(ros);
     let traj_topic = node
         .create_topic(
@@ -233,9 +247,25 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
         );
         Some(m)
     };
-    let servers = Servers { plan: server, motion, group: cfg.planning_group.clone() };
-    let params =
-        ParamServers::new(&mut node, &cfg.node_name, mapping, &service_qos).map_err(NodeError::Ros)?;
+    let motion_topic = match &motion {
+        Some(_) => reply_topic(&abs_name(&cfg.motion_plan_service)?),
+        None => String::new(),
+    };
+    let servers = std::rc::Rc::new(Servers {
+        plan: server,
+        motion,
+        group: cfg.planning_group.clone(),
+        participant: context.domain_participant(),
+        mapping,
+        reply_topics: [reply_topic(&private("plan")?), motion_topic],
+    });
+    // Replies wait for the caller's reply reader off the message loop.
+    let reply = |caller: Caller, resp: PlanTrajectoryResponse| {
+        let s = servers.clone();
+        tokio::task::spawn_local(async move { s.reply(caller, resp).await });
+    };
+    let params = ParamServers::new(node, &cfg.node_name, mapping, &service_qos, context.domain_participant())
+        .map_err(NodeError::Ros)?;
     info!(node = cfg.node_name.as_str(), mapping = ?cfg.service_mapping, "serving /{}/plan", cfg.node_name);
     let publish_status = |state: &State| {
         if let Err(e) = status_pub.publish(state.status(&cfg.node_name)) {
@@ -245,7 +275,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
     publish_status(&state);
 
     let obj_sub: Subscription<CollisionObject> = subscribe(
-        &mut node,
+        node,
         &cfg.collision_object_topic,
         ("moveit_msgs", "CollisionObject"),
         &reliable(100, Durability::Volatile),
@@ -293,7 +323,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
             Some(req) = requests.next() => match req {
                 Ok((id, req)) => {
                     if let Some(resp) = accept(&mut state, &live, Caller::Plan(id), req, &mut pending) {
-                        servers.reply(Caller::Plan(id), resp).await;
+                        reply(Caller::Plan(id), resp);
                     }
                 }
                 Err(e) => warn!("plan: unreadable request: {e:?}"),
@@ -302,14 +332,15 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                 Ok((id, req)) => match state.motion_request(&req.motion_plan_request, &live.planning_group) {
                     Ok(plan) => {
                         if let Some(resp) = accept(&mut state, &live, Caller::Motion(id), plan, &mut pending) {
-                            servers.reply(Caller::Motion(id), resp).await;
+                            reply(Caller::Motion(id), resp);
                         }
                     }
                     Err(r) => {
                         warn!(code = r.code, "GetMotionPlan refused: {}", r.message);
                         state.last_error.clone_from(&r.message);
                         state.served += 1;
-                        servers.refuse(id, &r).await;
+                        let s = servers.clone();
+                        tokio::task::spawn_local(async move { s.refuse(id, &r).await });
                     }
                 },
                 Err(e) => warn!("GetMotionPlan: unreadable request: {e:?}"),
@@ -345,7 +376,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                             state.last_error.clone_from(&resp.message);
                         }
                         state.served += 1;
-                        servers.reply(caller, resp).await;
+                        reply(caller, resp);
                     }
                     Done::Watch { plan_id, watch, update } => {
                         state.watching = false;

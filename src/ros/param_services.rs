@@ -5,8 +5,10 @@
 
 use super::config::NodeConfig;
 use super::params::{self, Kind, ParamError, Spec};
+use super::reply_wait::{reply_topic, wait_for_reply_reader};
 use futures::stream::{select_all, LocalBoxStream, StreamExt};
 use ros2_client::builtin_interfaces::Time;
+use ros2_client::dds::rustdds::DomainParticipant;
 use ros2_client::parameters::{raw, ParameterValue};
 use ros2_client::rcl_interfaces::*;
 use ros2_client::{
@@ -42,6 +44,24 @@ pub struct ParamServers {
     atomic: Server<SetParametersRequest, SetParametersAtomicallyResponse>,
     events: Publisher<raw::ParameterEvent>,
     node_name: String,
+    participant: DomainParticipant,
+    mapping: ServiceMapping,
+    /// The reply topics of the six services, in [`SERVICES`] order.
+    reply_topics: Vec<String>,
+}
+
+/// The six services: name and type.
+const SERVICES: [(&str, &str); 6] = [
+    ("list_parameters", "ListParameters"),
+    ("get_parameters", "GetParameters"),
+    ("get_parameter_types", "GetParameterTypes"),
+    ("describe_parameters", "DescribeParameters"),
+    ("set_parameters", "SetParameters"),
+    ("set_parameters_atomically", "SetParametersAtomically"),
+];
+
+fn service_name(node_name: &str, service: &str) -> Result<Name, String> {
+    Name::new(&format!("/{node_name}"), service).map_err(|e| format!("{service}: {e:?}"))
 }
 
 fn server<Q: Message + Clone + 'static, S: Message + 'static>(
@@ -51,18 +71,20 @@ fn server<Q: Message + Clone + 'static, S: Message + 'static>(
     (service, ty): (&str, &str),
     qos: &QosProfile,
 ) -> Result<Server<Q, S>, String> {
-    let name = Name::new(&format!("/{node_name}"), service).map_err(|e| format!("{service}: {e:?}"))?;
+    let name = service_name(node_name, service)?;
     node.create_server(mapping, &name, &ServiceTypeName::new("rcl_interfaces", ty), qos.clone(), qos.clone())
         .map_err(|e| format!("{service}: {e:?}"))
 }
 
 impl ParamServers {
-    /// The services of the node `/<node_name>` in `mapping`'s framing.
+    /// The services of the node `/<node_name>` in `mapping`'s framing; replies wait for the
+    /// caller's reply reader in `participant`'s discovery.
     pub fn new(
         node: &mut Node,
         node_name: &str,
         mapping: ServiceMapping,
         qos: &QosProfile,
+        participant: DomainParticipant,
     ) -> Result<Self, String> {
         let topic = node.create_topic(
             &Name::new("/", "parameter_events").map_err(|e| format!("{e:?}"))?,
@@ -72,21 +94,22 @@ impl ParamServers {
         let events = node
             .create_publisher(&topic.map_err(|e| format!("{e:?}"))?, None)
             .map_err(|e| format!("{e:?}"))?;
+        let reply_topics = SERVICES
+            .iter()
+            .map(|(s, _)| service_name(node_name, s).map(|n| reply_topic(&n)))
+            .collect::<Result<_, _>>()?;
         Ok(Self {
-            list: server(node, mapping, node_name, ("list_parameters", "ListParameters"), qos)?,
-            get: server(node, mapping, node_name, ("get_parameters", "GetParameters"), qos)?,
-            types: server(node, mapping, node_name, ("get_parameter_types", "GetParameterTypes"), qos)?,
-            describe: server(node, mapping, node_name, ("describe_parameters", "DescribeParameters"), qos)?,
-            set: server(node, mapping, node_name, ("set_parameters", "SetParameters"), qos)?,
-            atomic: server(
-                node,
-                mapping,
-                node_name,
-                ("set_parameters_atomically", "SetParametersAtomically"),
-                qos,
-            )?,
+            list: server(node, mapping, node_name, SERVICES[0], qos)?,
+            get: server(node, mapping, node_name, SERVICES[1], qos)?,
+            types: server(node, mapping, node_name, SERVICES[2], qos)?,
+            describe: server(node, mapping, node_name, SERVICES[3], qos)?,
+            set: server(node, mapping, node_name, SERVICES[4], qos)?,
+            atomic: server(node, mapping, node_name, SERVICES[5], qos)?,
             events,
             node_name: format!("/{node_name}"),
+            participant,
+            mapping,
+            reply_topics,
         })
     }
 
@@ -116,6 +139,18 @@ impl ParamServers {
     /// Answers `call` from `cfg`; sets change `cfg` and are announced on `/parameter_events`.
     /// Returns whether `cfg` changed.
     pub async fn answer(&self, call: ParamCall, cfg: &mut NodeConfig) -> bool {
+        let caller = match &call {
+            ParamCall::List(id, _) => Some((0, id)),
+            ParamCall::Get(id, _) => Some((1, id)),
+            ParamCall::Types(id, _) => Some((2, id)),
+            ParamCall::Describe(id, _) => Some((3, id)),
+            ParamCall::Set(id, _) => Some((4, id)),
+            ParamCall::SetAtomically(id, _) => Some((5, id)),
+            ParamCall::Unreadable(_) => None,
+        };
+        if let Some((i, id)) = caller {
+            wait_for_reply_reader(&self.participant, &self.reply_topics[i], id, self.mapping).await;
+        }
         let sent = match call {
             ParamCall::List(id, q) => {
                 let (names, prefixes) = params::list(&q.prefixes, q.depth);

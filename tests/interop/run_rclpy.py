@@ -9,6 +9,8 @@ then:
   - receives the same trajectory on /gcs_planner/trajectory;
   - sends a NaN goal and expects INVALID_GOAL_CONSTRAINTS (-16) with a message, and then that
     the node still serves;
+  - has 20 fresh participants call at once after discovering the service, and expects every
+    reply (rclpy_race.py);
   - calls MoveIt's GetMotionPlan on /plan_kinematic_path with a joint goal and a pose goal, and
     with unsupported fields (rclpy_moveit.py);
   - reads, describes and sets the node's parameters with rclpy's parameter client, and starts a
@@ -40,6 +42,7 @@ from trajectory_msgs.msg import JointTrajectory
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rclpy_moveit import check_motion_plan  # noqa: E402
 from rclpy_params import check_parameters, started_with_params  # noqa: E402
+from rclpy_race import immediate_calls, nan_request  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 NAMES = [f"iiwa_joint_{i}" for i in range(1, 8)]
@@ -181,6 +184,8 @@ def main():
                   "" if r is None else f"{r.error_code}: {r.message}")
             r = call(node, client, request(start, [goal]), 60.0)
             check("still serving after the refusal", r is not None and r.error_code == 1)
+            # No lost replies: fresh clients that call at once after discovery.
+            immediate_calls(check, nan_request(request, start, goal), PlanTrajectory)
             # MoveIt's planning service.
             check_motion_plan(check, node, lambda c, req: call(node, c, req, 60.0), start, goal, limits,
                               check_trajectory)
