@@ -9,6 +9,7 @@ joint_states_topic: /joint_states
 robot_description_topic: /robot_description
 motion_plan_service: /plan_kinematic_path      # MoveIt's GetMotionPlan, as move_group serves it ('' : off)
 planning_group: manipulator                   # its group_name (empty also means this group)
+display_topic: /display_planned_path          # moveit_msgs/DisplayTrajectory for RViz ('' : off)
 planner:
   order: 5
   h_min: 0.001

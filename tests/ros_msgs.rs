@@ -7,6 +7,7 @@
 use gcs_planner::ros::moveit_msgs::*;
 use gcs_planner::ros::msgs::*;
 use gcs_planner::ros::scene_msgs::*;
+use gcs_planner::ros::viz_msgs::*;
 use serde::ser::{self, Serialize};
 use std::collections::HashMap;
 use std::fmt;
@@ -283,6 +284,7 @@ fn all_definitions() -> Defs {
         "shape_msgs",
         "object_recognition_msgs",
         "moveit_msgs",
+        "visualization_msgs",
     ] {
         // The standard packages are stored flat: tests/data/ros_interfaces/<pkg>/<Name>.msg.
         for entry in std::fs::read_dir(std.join(pkg)).expect("standard definitions").flatten() {
@@ -645,4 +647,23 @@ fn every_moveit_message_type_has_the_fields_of_its_definition() {
             ..DisplayTrajectory::default()
         },
     );
+}
+
+#[test]
+fn every_marker_message_type_has_the_fields_of_its_definition() {
+    let defs = all_definitions();
+    let m = Marker {
+        points: vec![Point::default()],
+        colors: vec![ColorRgba::default()],
+        texture: CompressedImage { data: vec![0], ..CompressedImage::default() },
+        uv_coordinates: vec![UvCoordinate::default()],
+        mesh_file: MeshFile { data: vec![0], ..MeshFile::default() },
+        ..Marker::default()
+    };
+    check(&defs, &ColorRgba::default());
+    check(&defs, &UvCoordinate::default());
+    check(&defs, &m.mesh_file);
+    check(&defs, &m.texture);
+    check(&defs, &m);
+    check(&defs, &MarkerArray { markers: vec![m] });
 }

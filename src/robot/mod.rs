@@ -19,4 +19,4 @@ pub use ik::solve_ik;
 pub use kinematics::{fk, forward_kinematics, Kinematics};
 pub use mesh::MeshResolver;
 pub use model::{Coordinate, Geometry, JointKind, Link, Motion, RobotModel, ShapeSpec};
-pub use scene::SceneFile;
+pub use scene::{PoseFile, SceneFile, ShapeEntry};

@@ -161,6 +161,14 @@ struct File {
     planning_group: String,
     #[serde(default = "default_motion_plan_service")]
     motion_plan_service: String,
+    #[serde(default = "default_display_topic")]
+    display_topic: String,
+    #[serde(default)]
+    tool_link: String,
+}
+
+fn default_display_topic() -> String {
+    "/display_planned_path".into()
 }
 
 fn default_planning_group() -> String {
@@ -235,6 +243,11 @@ pub struct NodeConfig {
     /// Where `moveit_msgs/srv/GetMotionPlan` is served (`/plan_kinematic_path`, as
     /// `move_group` does; empty: not served).
     pub motion_plan_service: String,
+    /// Topic of `moveit_msgs/DisplayTrajectory` for RViz (`/display_planned_path`, as
+    /// MoveIt's; empty: not published).
+    pub display_topic: String,
+    /// The link whose trace `~/markers` shows (empty: the link deepest in the tree).
+    pub tool_link: String,
 }
 
 fn topic_ok(t: &str) -> bool {
@@ -299,6 +312,12 @@ impl NodeConfig {
             if !topic_ok(t) {
                 return invalid(k, format!("`{t}` is not an absolute ROS 2 topic name"));
             }
+        }
+        if !self.display_topic.is_empty() && !topic_ok(&self.display_topic) {
+            return invalid(
+                "display_topic",
+                format!("`{}` is not an absolute ROS 2 topic name (or empty)", self.display_topic),
+            );
         }
         if !self.motion_plan_service.is_empty() && !topic_ok(&self.motion_plan_service) {
             return invalid(
@@ -420,6 +439,8 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
         obstacles,
         planning_group: f.planning_group,
         motion_plan_service: f.motion_plan_service,
+        display_topic: f.display_topic,
+        tool_link: f.tool_link,
     };
     cfg.validate().map_err(|e| bad(&e.field, e.why))?;
     Ok(cfg)

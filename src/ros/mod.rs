@@ -2,6 +2,7 @@
 //! messages to library calls and back, builds on these.)
 
 pub mod config;
+pub mod display;
 pub mod files;
 pub mod grower;
 pub mod jobs;
@@ -22,5 +23,6 @@ pub mod request;
 pub mod response;
 pub mod scene_msgs;
 pub mod state;
+pub mod viz_msgs;
 pub mod watch;
 pub mod world;

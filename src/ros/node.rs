@@ -6,9 +6,11 @@
 //! message loop never waits for it, and at most one check or replan runs at a time.
 
 use super::config::{Mapping, NodeConfig, RegionSource};
+use super::display::display_trajectory;
 use super::grower::Grower;
 use super::jobs::{build_problem, outside_points, plan_problem, PlanContext, Planned};
 use super::motion_plan::{motion_response, refusal};
+use super::moveit_msgs::DisplayTrajectory;
 use super::moveit_msgs::{GetMotionPlanRequest, GetMotionPlanResponse};
 use super::msgs::*;
 use super::param_services::ParamServers;
@@ -17,6 +19,7 @@ use super::reply_wait::{reply_topic, wait_for_reply_reader};
 use super::response::error_response;
 use super::scene_msgs::*;
 use super::state::State;
+use super::viz_msgs::MarkerArray;
 use super::watch::{watch, Watch};
 use super::world::node_scene;
 use futures::stream::{FuturesUnordered, StreamExt};
@@ -45,6 +48,8 @@ impl Message for PlanTrajectoryResponse {}
 impl Message for CollisionObject {}
 impl Message for GetMotionPlanRequest {}
 impl Message for GetMotionPlanResponse {}
+impl Message for DisplayTrajectory {}
+impl Message for MarkerArray {}
 
 /// Why the node could not start.
 #[derive(Debug, Error)]
@@ -209,6 +214,28 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
         .map_err(ros)?;
     let traj_pub =
         node.create_publisher::<JointTrajectory>(&traj_topic, Some(latched.clone())).map_err(ros)?;
+    let display_pub = match cfg.display_topic.as_str() {
+        "" => None,
+        t => {
+            let topic = node
+                .create_topic(
+                    &abs_name(t)?,
+                    MessageTypeName::new("moveit_msgs", "DisplayTrajectory"),
+                    &latched,
+                )
+                .map_err(ros)?;
+            Some(node.create_publisher::<DisplayTrajectory>(&topic, Some(latched.clone())).map_err(ros)?)
+        }
+    };
+    let markers_topic = node
+        .create_topic(
+            &private("markers")?,
+            MessageTypeName::new("visualization_msgs", "MarkerArray"),
+            &latched,
+        )
+        .map_err(ros)?;
+    let markers_pub =
+        node.create_publisher::<MarkerArray>(&markers_topic, Some(latched.clone())).map_err(ros)?;
     let status_topic = node
         .create_topic(&private("status")?, MessageTypeName::new("std_msgs", "String"), &latched)
         .map_err(ros)?;
@@ -292,10 +319,25 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
     let mut pending = FuturesUnordered::new();
     let mut tick = tokio::time::interval(std::time::Duration::from_secs(1));
     let mut fast = tokio::time::interval(std::time::Duration::from_millis(10));
-    let publish_traj = |msg: JointTrajectory| {
+    let publish_traj = |msg: JointTrajectory, model_id: &str| {
+        if let Some(p) = &display_pub {
+            if let Err(e) = p.publish(display_trajectory(model_id, &msg)) {
+                warn!("display trajectory publish failed: {e:?}");
+            }
+        }
         if let Err(e) = traj_pub.publish(msg) {
             warn!("trajectory publish failed: {e:?}");
         }
+    };
+    // `~/markers` after every plan, check and replan, and within a second of obstacle updates.
+    let markers_of = std::cell::Cell::new(None);
+    let publish_markers = |state: &State, tool_link: &str| {
+        if let Some(m) = state.markers(tool_link) {
+            if let Err(e) = markers_pub.publish(m) {
+                warn!("markers publish failed: {e:?}");
+            }
+        }
+        markers_of.set(Some(state.obstacle_version()));
     };
     // SIGTERM (systemd, launch, `kill`) ends the node as Ctrl-C does: the node leaves DDS cleanly.
     let mut terminate = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
@@ -370,8 +412,10 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                             "{}", resp.message
                         );
                         if let Some(traj) = planned.trajectory {
-                            publish_traj(resp.trajectory.clone());
+                            publish_traj(resp.trajectory.clone(), &state.model_id());
                             state.activate(*req, traj, Instant::now(), 0);
+                            state.last_closest = None;
+                            publish_markers(&state, &live.tool_link);
                         } else {
                             state.last_error.clone_from(&resp.message);
                         }
@@ -381,6 +425,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                     Done::Watch { plan_id, watch, update } => {
                         state.watching = false;
                         handle_watch(&mut state, plan_id, *watch, update, &publish_traj);
+                        publish_markers(&state, &live.tool_link);
                     }
                 }
                 publish_status(&state);
@@ -401,7 +446,12 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                     publish_status(&state);
                 }
             },
-            _ = tick.tick() => publish_status(&state),
+            _ = tick.tick() => {
+                publish_status(&state);
+                if markers_of.get() != Some(state.obstacle_version()) {
+                    publish_markers(&state, &live.tool_link);
+                }
+            },
             _ = tokio::signal::ctrl_c() => {
                 info!("SIGINT: shutting down");
                 return Ok(());
@@ -502,12 +552,22 @@ fn handle_watch(
     plan_id: u64,
     w: Watch,
     update: Option<Instant>,
-    publish: &impl Fn(JointTrajectory),
+    publish: &impl Fn(JointTrajectory, &str),
 ) {
-    let Some(active) = state.active.as_mut().filter(|p| p.id == plan_id) else {
+    if state.active.as_ref().is_none_or(|p| p.id != plan_id) {
         info!(plan_id, "a watch finished for a plan that is no longer active; ignored");
         return;
+    }
+    // The pair the check found closest, on the plan it checked (for `~/markers`).
+    let worst = match &w {
+        Watch::Clear(c) => c.as_ref().map(|c| c.at_s),
+        Watch::Blocked(c, _) => Some(c.at_s),
+        Watch::Replanned { clearance, .. } => Some(clearance.at_s),
+        _ => None,
     };
+    state.last_closest = worst.and_then(|t| state.closest_at(t));
+    let model_id = state.model_id();
+    let Some(active) = state.active.as_mut() else { return };
     match w {
         Watch::Clear(c) => {
             if !active.safe {
@@ -534,7 +594,7 @@ fn handle_watch(
             let mut msg = planned.response.trajectory;
             // The new trajectory starts where the old one is at `from_s`.
             msg.header.stamp = wall_time_at(origin);
-            publish(msg);
+            publish(msg, &model_id);
             let latency = update.map_or(0.0, |u| u.elapsed().as_secs_f64());
             let late = Instant::now().saturating_duration_since(origin).as_secs_f64();
             let id = state.activate(*request, traj, origin, replans);
@@ -552,7 +612,7 @@ fn handle_watch(
                 (active.origin + std::time::Duration::from_secs_f64(from_s), active.replans + 1);
             let request = active.request.clone();
             message.header.stamp = wall_time_at(origin);
-            publish(*message);
+            publish(*message, &model_id);
             let latency = update.map_or(0.0, |u| u.elapsed().as_secs_f64());
             let id = state.activate(request, trajectory, origin, replans);
             let e = format!(

@@ -406,6 +406,12 @@ pub static SPECS: &[Spec] = &[
         planning_group
     ),
     text_field!(
+        "display_topic",
+        "topic of moveit_msgs/DisplayTrajectory for RViz (empty: not published)",
+        display_topic
+    ),
+    text_field!("tool_link", "the link whose trace ~/markers shows (empty: the deepest link)", tool_link),
+    text_field!(
         "motion_plan_service",
         "where moveit_msgs/srv/GetMotionPlan is served (empty: not served)",
         motion_plan_service

@@ -2,6 +2,7 @@
 //! reported obstacles, the active trajectory, and the status it reports on `~/status`.
 
 use super::config::NodeConfig;
+use super::display::{markers, tool_trace, MarkerScene};
 use super::grower::Grower;
 use super::jobs::{build_problem, PlanContext};
 use super::joints::{joint_limits_from_urdf, JointLimits};
@@ -14,6 +15,7 @@ use super::replan::ActivePlan;
 use super::request::Rejection;
 use super::response::error_response;
 use super::scene_msgs::CollisionObject;
+use super::viz_msgs::MarkerArray;
 use super::world::CollisionWorld;
 use crate::robot::SceneFile;
 use crate::trajopt::Problem;
@@ -61,6 +63,8 @@ pub struct State {
     pub next_id: u64,
     /// The last error, for `~/status`.
     pub last_error: String,
+    /// The closest robot-obstacle pair of the last check, for `~/markers`.
+    pub last_closest: Option<crate::trajopt::Closest>,
     /// Requests answered.
     pub served: u64,
     /// Obstacle updates applied and refused.
@@ -90,6 +94,7 @@ impl State {
             checks: 0,
             next_id: 0,
             last_error: String::new(),
+            last_closest: None,
             served: 0,
             updates: (0, 0),
             event: (String::new(), 0),
@@ -157,6 +162,13 @@ impl State {
         match CollisionWorld::new(text, &self.attachments, cfg, objects) {
             Ok(w) => {
                 info!(base_frame = w.base_frame(), "collision model ready");
+                if !cfg.tool_link.is_empty() && w.model().link(&cfg.tool_link).is_err() {
+                    self.last_error = format!(
+                        "tool_link: `{}` is not a link of the robot; ~/markers shows no trace",
+                        cfg.tool_link
+                    );
+                    warn!("{}", self.last_error);
+                }
                 self.world = Some(w);
                 self.mark_changed();
                 for m in std::mem::take(&mut self.pending_objects) {
@@ -325,6 +337,47 @@ impl State {
             self.changed_at.get_or_insert(Instant::now());
         }
         self.next_id
+    }
+
+    /// The closest robot-obstacle pair of the active trajectory at its time `t_s`.
+    pub fn closest_at(&self, t_s: f64) -> Option<crate::trajopt::Closest> {
+        let q = self.active.as_ref()?.trajectory.position(t_s)?;
+        self.setup.as_ref()?.closest(q.as_slice())
+    }
+
+    /// A number that changes whenever the obstacles do.
+    pub fn obstacle_version(&self) -> u64 {
+        self.versions.0
+    }
+
+    /// The robot's name (`DisplayTrajectory.model_id`).
+    pub fn model_id(&self) -> String {
+        self.world.as_ref().map(|w| w.model().name.clone()).unwrap_or_default()
+    }
+
+    /// `~/markers`: the tool trace of the active plan (link `tool_link`, or the deepest one),
+    /// the obstacles and the last check's closest pair; none without a collision model.
+    pub fn markers(&self, tool_link: &str) -> Option<MarkerArray> {
+        let w = self.world.as_ref()?;
+        let model = w.model();
+        let link = if tool_link.is_empty() {
+            let depth = model.link_coordinates();
+            (0..model.links.len()).max_by_key(|&i| (depth[i].len(), i))
+        } else {
+            model.link(tool_link).ok()
+        };
+        let trace = match (&self.active, link) {
+            (Some(p), Some(l)) => tool_trace(model, l, &p.trajectory, 0.02),
+            _ => Vec::new(),
+        };
+        let obstacles = w.obstacle_entries();
+        Some(markers(&MarkerScene {
+            frame: w.base_frame(),
+            stamp: Default::default(),
+            trace: &trace,
+            obstacles: &obstacles,
+            closest: self.last_closest.as_ref(),
+        }))
     }
 
     /// Objects known (for tests and status).

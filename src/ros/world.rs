@@ -115,6 +115,14 @@ impl CollisionWorld {
         &self.model
     }
 
+    /// Every obstacle the robot is kept from: the reported objects' shapes (`id#k`) and the
+    /// scene's obstacles when they are kept.
+    pub fn obstacle_entries(&self) -> Vec<crate::robot::ShapeEntry> {
+        let mut all = self.scene.obstacles.clone();
+        all.extend(self.objects.obstacles());
+        all
+    }
+
     /// The pose of `frame` (the base frame or a static transform) in the base frame.
     pub fn to_base(&self, frame: &str) -> Option<nalgebra::Isometry3<f64>> {
         self.frames.to_base(frame)

@@ -35,7 +35,8 @@ impl RobotBody for RobotScene {
 
     fn closest(&self, q: &[f64], self_collision: bool) -> Option<Closest> {
         let d = closest_pair(self, q, self_collision)?;
-        Some(Closest { distance: d.distance, names: self.pair_names(&d) })
+        let points = d.witness.as_ref().map(|w| (w.point_a, w.point_b));
+        Some(Closest { distance: d.distance, names: self.pair_names(&d), points })
     }
 
     fn frame_motion(

@@ -33,6 +33,8 @@ pub struct Closest {
     pub distance: f64,
     /// Names of the two closest bodies (or shapes).
     pub names: (String, String),
+    /// The closest points on the two (world, m), when computed exactly.
+    pub points: Option<(Vector3<f64>, Vector3<f64>)>,
 }
 
 /// One coordinate of the robot's configuration.

@@ -6,7 +6,8 @@ then:
   - plans AS -> CS and the tour AS -> TS -> CS -> LB -> RB -> AS, and checks each trajectory
     independently against the URDF: start and goals reached, times increasing, positions within
     the joint limits, velocities within the velocity limits (by finite differences too);
-  - receives the same trajectory on /gcs_planner/trajectory;
+  - receives the same trajectory on /gcs_planner/trajectory, and RViz's DisplayTrajectory and
+    markers, with a collision object sent from rclpy (rclpy_display.py);
   - sends a NaN goal and expects INVALID_GOAL_CONSTRAINTS (-16) with a message, and then that
     the node still serves;
   - has 20 fresh participants call at once after discovering the service, and expects every
@@ -40,6 +41,7 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from rclpy_display import check_displays  # noqa: E402
 from rclpy_moveit import check_motion_plan  # noqa: E402
 from rclpy_params import check_parameters, started_with_params  # noqa: E402
 from rclpy_race import immediate_calls, nan_request  # noqa: E402
@@ -152,6 +154,7 @@ def main():
                 same = bool(received) and [list(p.positions) for p in received[-1].points] == \
                     [list(p.positions) for p in r.trajectory.points]
                 check("the trajectory topic carries the plan", same, f"{len(received)} message(s)")
+                check_displays(check, node, r, start)
             tour = [q[k] for k in ("TS", "CS", "LB", "RB", "AS")]
             r = call(node, client, request(start, tour), 90.0)
             check("tour answered", r is not None)
