@@ -152,9 +152,10 @@ fn a_fallen_bin_on_the_active_trajectory_is_replanned_around() {
         before < cfg.obstacles.min_distance_m,
         "the bin must block the regions' plan (clearance {before})"
     );
-    // The robot starts the tour in 2 s: tests share the cores, and the replan must be ready
-    // before the robot reaches its start (its speed is measured by benches/replan.sh).
-    let origin = Instant::now() + Duration::from_secs(2);
+    // The robot starts the tour in 8 s: tests share the two cores (and CI machines may be
+    // busier still), and the replan must be ready before the robot reaches its start. This
+    // test is about the replan's result; its speed is measured by benches/replan.sh.
+    let origin = Instant::now() + Duration::from_secs(8);
     state.activate(req, old.clone(), origin, 0);
 
     // The bin arrives; after the coalescing window the watch replans.
