@@ -12,7 +12,8 @@
 //! 5. [`trajopt`]: GCS trajectory optimization: problems, the planning pipeline, trajectories,
 //!    the independent checker, and the adapter that plans with a [`robot`] model.
 //! 6. [`regions`]: the region graph grown around the robot's collisions (IRIS-ZO), cached.
-//! 7. [`io`], [`plot`], [`retime`]: problem and trajectory files; SVG plots; TOPP-RA retiming.
+//! 7. [`io`], [`plot`], [`retime`], [`view`]: problem and trajectory files; SVG plots; TOPP-RA
+//!    retiming; the 3-D page of a plan.
 //! 8. [`ros`]: the ROS 2 node.
 //! 9. `cli`: the `gcs-planner` command line (in the binary).
 
@@ -28,3 +29,4 @@ pub mod retime;
 pub mod robot;
 pub mod ros;
 pub mod trajopt;
+pub mod view;

@@ -82,6 +82,9 @@ enum Command {
     /// Retime a trajectory's geometric path time-optimally (TOPP-RA) under the problem's
     /// velocity and acceleration bounds, and write the samples as JSON.
     Retime(cli::retime::RetimeArgs),
+    /// Write a 3-D page of a plan (one self-contained HTML file): the robot along the
+    /// trajectory, the scene, the tool's trace, a time slider, velocity and acceleration.
+    View(cli::view::ViewArgs),
     /// The robot model: `check` a configuration, `bench` the queries.
     #[command(subcommand)]
     Robot(cli::robot::RobotCommand),
@@ -128,6 +131,7 @@ fn main() -> ExitCode {
             cli::node::run(&cli::node::NodeArgs { config, params_files, params, ros_args })
         }
         Command::Retime(args) => cli::retime::run(&args),
+        Command::View(args) => cli::view::run(&args),
         Command::Robot(cli::robot::RobotCommand::Check(a)) => cli::robot::check(&a),
         Command::Robot(cli::robot::RobotCommand::Bench(a)) => cli::robot::bench(&a),
         Command::Robot(cli::robot::RobotCommand::Clearance(a)) => cli::robot::clearance(&a),

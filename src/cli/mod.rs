@@ -8,6 +8,7 @@ pub mod regions;
 mod regions_svg;
 pub mod retime;
 pub mod robot;
+pub mod view;
 
 /// The one-line message of a problem or trajectory file error: read errors name the file
 /// themselves, the others get it in front.

@@ -32,6 +32,33 @@ pub struct PlacedShape {
     radius: f64,
 }
 
+impl PlacedShape {
+    /// The shape's surface as triangles in its parent frame (m): vertices and index triples
+    /// (round shapes are faceted; a shape parry cannot mesh gives none).
+    pub fn triangles(&self) -> (Vec<Vector3<f64>>, Vec<[u32; 3]>) {
+        let s = &self.shape;
+        let (v, i) = if let Some(b) = s.as_ball() {
+            b.to_trimesh(24, 16)
+        } else if let Some(c) = s.as_cuboid() {
+            c.to_trimesh()
+        } else if let Some(c) = s.as_cylinder() {
+            c.to_trimesh(32)
+        } else if let Some(c) = s.as_capsule() {
+            c.to_trimesh(24, 16)
+        } else if let Some(c) = s.as_cone() {
+            c.to_trimesh(32)
+        } else if let Some(c) = s.as_convex_polyhedron() {
+            c.to_trimesh()
+        } else if let Some(m) = s.as_trimesh() {
+            (m.vertices().to_vec(), m.indices().to_vec())
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let v = v.iter().map(|p| (self.local * Point3::new(p.x, p.y, p.z)).coords).collect();
+        (v, i)
+    }
+}
+
 /// A rigid collision body: a link, or a body attached (welded) to one.
 #[derive(Clone)]
 pub struct Body {

@@ -13,7 +13,7 @@ pub mod mesh;
 pub mod model;
 pub mod scene;
 
-pub use collision::{Pair, PairDistance, Posed, RobotScene, Witness};
+pub use collision::{Pair, PairDistance, PlacedShape, Posed, RobotScene, Witness};
 pub use error::RobotError;
 pub use ik::solve_ik;
 pub use kinematics::{fk, forward_kinematics, Kinematics};

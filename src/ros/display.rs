@@ -5,7 +5,7 @@
 //! of the last check as a line with its distance.
 
 use super::moveit_msgs::{DisplayTrajectory, RobotState, RobotTrajectory, Vector3 as Scale};
-use super::msgs::{Header, JointState, JointTrajectory, Time};
+use super::msgs::{Header, JointTrajectory, Time};
 use super::scene_msgs::{Point, Pose, Quaternion};
 use super::viz_msgs::{marker, ColorRgba, Marker, MarkerArray};
 use crate::robot::{fk, RobotModel, ShapeEntry, ShapeSpec};
@@ -15,18 +15,10 @@ use nalgebra::{Isometry3, Vector3};
 /// `DisplayTrajectory` of the sampled trajectory `msg` of robot `model_id`, starting from its
 /// first point.
 pub fn display_trajectory(model_id: &str, msg: &JointTrajectory) -> DisplayTrajectory {
-    let first = msg.points.first();
-    let joint_state = JointState {
-        header: msg.header.clone(),
-        name: if first.is_some() { msg.joint_names.clone() } else { Vec::new() },
-        position: first.map(|p| p.positions.clone()).unwrap_or_default(),
-        velocity: first.map(|p| p.velocities.clone()).unwrap_or_default(),
-        effort: Vec::new(),
-    };
     DisplayTrajectory {
         model_id: model_id.to_string(),
         trajectory: vec![RobotTrajectory { joint_trajectory: msg.clone(), ..RobotTrajectory::default() }],
-        trajectory_start: RobotState { joint_state, ..RobotState::default() },
+        trajectory_start: RobotState { joint_state: msg.start_state(), ..RobotState::default() },
     }
 }
 

@@ -229,16 +229,8 @@ pub fn plan_request(
 /// MoveIt's response for the node's `resp` in planning group `group`.
 pub fn motion_response(resp: &PlanTrajectoryResponse, group: &str) -> MotionPlanResponse {
     let t = &resp.trajectory;
-    let first = t.points.first();
-    let joint_state = JointState {
-        header: t.header.clone(),
-        name: if first.is_some() { t.joint_names.clone() } else { Vec::new() },
-        position: first.map(|p| p.positions.clone()).unwrap_or_default(),
-        velocity: first.map(|p| p.velocities.clone()).unwrap_or_default(),
-        effort: Vec::new(),
-    };
     MotionPlanResponse {
-        trajectory_start: RobotState { joint_state, ..RobotState::default() },
+        trajectory_start: RobotState { joint_state: t.start_state(), ..RobotState::default() },
         group_name: group.to_string(),
         trajectory: RobotTrajectory { joint_trajectory: t.clone(), ..RobotTrajectory::default() },
         planning_time: resp.planning_time,

@@ -117,6 +117,20 @@ pub struct JointTrajectory {
     pub points: Vec<JointTrajectoryPoint>,
 }
 
+impl JointTrajectory {
+    /// The state at its first point (names, positions, velocities); empty without points.
+    pub fn start_state(&self) -> JointState {
+        let Some(first) = self.points.first() else { return JointState::default() };
+        JointState {
+            header: self.header.clone(),
+            name: self.joint_names.clone(),
+            position: first.positions.clone(),
+            velocity: first.velocities.clone(),
+            effort: Vec::new(),
+        }
+    }
+}
+
 /// `gcs_planner_msgs/msg/JointGoal`: a point (positions) or a box (lower, upper) in joint
 /// space, rad or m; `stop` asks for zero velocity there.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]

@@ -26,8 +26,8 @@ use futures::stream::{FuturesUnordered, StreamExt};
 use ros2_client::dds::rustdds::DomainParticipant;
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
-    Context, Message, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile, RmwRequestId, Server,
-    ServiceMapping, ServiceTypeName, Subscription,
+    Context, Message, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile,
+    RmwRequestId, Server, ServiceMapping, ServiceTypeName, Subscription,
 };
 use std::time::Instant;
 use thiserror::Error;
@@ -86,6 +86,17 @@ fn subscribe<M: 'static>(
 ) -> Result<Subscription<M>, NodeError> {
     let topic = node.create_topic(&abs_name(name)?, MessageTypeName::new(package, ty), qos).map_err(ros)?;
     node.create_subscription::<M>(&topic, Some(qos.clone())).map_err(ros)
+}
+
+/// A publisher on `name` of ROS type `(package, Type)`.
+fn publisher<M: serde::Serialize>(
+    node: &mut Node,
+    name: &Name,
+    (package, ty): (&str, &str),
+    qos: &QosProfile,
+) -> Result<Publisher<M>, NodeError> {
+    let topic = node.create_topic(name, MessageTypeName::new(package, ty), qos).map_err(ros)?;
+    node.create_publisher::<M>(&topic, Some(qos.clone())).map_err(ros)
 }
 
 /// Runs the node until Ctrl-C.
@@ -205,41 +216,16 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
     let js_sub: Subscription<JointState> =
         subscribe(node, &cfg.joint_states_topic, ("sensor_msgs", "JointState"), &js_qos)?;
     let private = |base: &str| Name::new(&format!("/{}", cfg.node_name), base).map_err(ros);
-    let traj_topic = node
-        .create_topic(
-            &private("trajectory")?,
-            MessageTypeName::new("trajectory_msgs", "JointTrajectory"),
-            &latched,
-        )
-        .map_err(ros)?;
-    let traj_pub =
-        node.create_publisher::<JointTrajectory>(&traj_topic, Some(latched.clone())).map_err(ros)?;
-    let display_pub = match cfg.display_topic.as_str() {
+    let traj_pub: Publisher<JointTrajectory> =
+        publisher(node, &private("trajectory")?, ("trajectory_msgs", "JointTrajectory"), &latched)?;
+    let display_pub: Option<Publisher<DisplayTrajectory>> = match cfg.display_topic.as_str() {
         "" => None,
-        t => {
-            let topic = node
-                .create_topic(
-                    &abs_name(t)?,
-                    MessageTypeName::new("moveit_msgs", "DisplayTrajectory"),
-                    &latched,
-                )
-                .map_err(ros)?;
-            Some(node.create_publisher::<DisplayTrajectory>(&topic, Some(latched.clone())).map_err(ros)?)
-        }
+        t => Some(publisher(node, &abs_name(t)?, ("moveit_msgs", "DisplayTrajectory"), &latched)?),
     };
-    let markers_topic = node
-        .create_topic(
-            &private("markers")?,
-            MessageTypeName::new("visualization_msgs", "MarkerArray"),
-            &latched,
-        )
-        .map_err(ros)?;
-    let markers_pub =
-        node.create_publisher::<MarkerArray>(&markers_topic, Some(latched.clone())).map_err(ros)?;
-    let status_topic = node
-        .create_topic(&private("status")?, MessageTypeName::new("std_msgs", "String"), &latched)
-        .map_err(ros)?;
-    let status_pub = node.create_publisher::<StringMsg>(&status_topic, Some(latched.clone())).map_err(ros)?;
+    let markers_pub: Publisher<MarkerArray> =
+        publisher(node, &private("markers")?, ("visualization_msgs", "MarkerArray"), &latched)?;
+    let status_pub: Publisher<StringMsg> =
+        publisher(node, &private("status")?, ("std_msgs", "String"), &latched)?;
     let mapping = match cfg.service_mapping {
         Mapping::Cyclone => ServiceMapping::Cyclone,
         Mapping::Enhanced => ServiceMapping::Enhanced,

@@ -1,0 +1,100 @@
+//! `gcs-planner view PROBLEM TRAJECTORY --out PAGE.html [--urdf U [--scene S]]`: the 3-D page of
+//! a plan (see [`gcs_planner::view`]).
+
+use super::file_error;
+use super::plan::{EXIT_BAD_INPUT, EXIT_OUTPUT};
+use super::robot::{load, ModelArgs};
+use gcs_planner::io::{read_problem_file, read_trajectory_file};
+use gcs_planner::view::{curve_view, page, robot_view};
+use std::path::PathBuf;
+
+/// Arguments of `view`.
+#[derive(Debug, clap::Args)]
+pub struct ViewArgs {
+    /// The problem the trajectory was planned for (its bounds scale the plots).
+    pub problem: PathBuf,
+    /// The trajectory file written by `plan`.
+    pub trajectory: PathBuf,
+    /// Where to write the page (one self-contained HTML file).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The robot's URDF: without it, the page shows the curve in its first three coordinates.
+    #[arg(long)]
+    pub urdf: Option<PathBuf>,
+    /// A scene file (gcs-planner/scene@1): its obstacles and attachments.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Directories searched for mesh files.
+    #[arg(long = "mesh-root", value_name = "DIR")]
+    pub mesh_roots: Vec<PathBuf>,
+    /// `NAME=DIR`: where `package://NAME/` points.
+    #[arg(long = "package", value_name = "NAME=DIR")]
+    pub packages: Vec<String>,
+    /// The link whose origin is traced (default: the link deepest in the tree).
+    #[arg(long)]
+    pub tool_link: Option<String>,
+    /// Frames per second of the animation.
+    #[arg(long, default_value_t = 50.0)]
+    pub fps: f64,
+}
+
+/// Writes the page; the exit code (2: bad input, nothing written; 3: the page not written).
+pub fn run(a: &ViewArgs) -> u8 {
+    match build(a) {
+        Ok(html) => match std::fs::write(&a.out, html) {
+            Ok(()) => {
+                eprintln!("wrote {}", a.out.display());
+                0
+            }
+            Err(e) => {
+                eprintln!("{}: {e}", a.out.display());
+                EXIT_OUTPUT
+            }
+        },
+        Err(e) => {
+            eprintln!("{e}");
+            EXIT_BAD_INPUT
+        }
+    }
+}
+
+fn build(a: &ViewArgs) -> Result<String, String> {
+    if !(a.fps.is_finite() && a.fps > 0.0 && a.fps <= 1000.0) {
+        return Err(format!("--fps: {} is not in (0, 1000]", a.fps));
+    }
+    let problem = read_problem_file(&a.problem).map_err(|e| file_error(&a.problem, &e))?;
+    let traj = read_trajectory_file(&a.trajectory, &problem).map_err(|e| file_error(&a.trajectory, &e))?;
+    let title = a.trajectory.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let view = match &a.urdf {
+        None => curve_view(&traj, &problem, a.fps),
+        Some(urdf) => {
+            let args = ModelArgs {
+                urdf: urdf.clone(),
+                scene: a.scene.clone(),
+                mesh_roots: a.mesh_roots.clone(),
+                packages: a.packages.clone(),
+            };
+            let scene = load(&args).map_err(|e| format!("{}: {e}", urdf.display()))?;
+            if scene.model.dof() != traj.dim() {
+                return Err(format!(
+                    "{}: {} coordinates, but the robot of {} has {}",
+                    a.trajectory.display(),
+                    traj.dim(),
+                    urdf.display(),
+                    scene.model.dof()
+                ));
+            }
+            let link = match &a.tool_link {
+                Some(name) => scene.model.link(name).map_err(|e| format!("--tool-link: {e}"))?,
+                None => {
+                    let depth = scene.model.link_coordinates();
+                    (0..scene.model.links.len())
+                        .max_by_key(|&i| (depth[i].len(), i))
+                        .unwrap_or(scene.model.root)
+                }
+            };
+            robot_view(&scene, &traj, &problem, link, a.fps)
+        }
+    };
+    page(&title, &view).map_err(|e| format!("the page's scene: {e}"))
+}
