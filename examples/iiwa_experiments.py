@@ -128,7 +128,7 @@ def main():
         print(f"fallen bin at {[round(v, 3) for v in (p[0], p[1], p[2] - 0.06)]} (t = {t_mid:.2f} s of tour_ngcs)", file=sys.stderr)
         results.append(run("fallen_bin_free", {**ngcs, "robot": robot(fallen)}, out_dir))
         results.append(run("fallen_bin", {**ngcs, "robot": robot(fallen, 0.01)}, out_dir))
-    milestones = json.load(open(os.path.join(BENCH, "..", "data", "iiwa", "milestones.json")))["milestones_iris_seeds"]
+    milestones = json.load(open(os.path.join(BENCH, "..", "iiwa", "milestones.json")))["milestones_iris_seeds"]
     for name, goal in [("task_goal_ik", "ik"), ("task_goal_joint", "task")]:
         if not want(name):
             continue

@@ -146,6 +146,15 @@ fn the_uav_page_shows_the_curve_and_bad_input_writes_nothing() {
     // Bad input: no page written, and the message names the file or the option.
     let bad = dir.join("bad.html");
     let urdf = repo("urdf/iiwa14.urdf");
+    // A robot whose collision mesh is not there.
+    let meshless = dir.join("meshless.urdf");
+    std::fs::write(
+        &meshless,
+        r#"<robot name="m"><link name="a"><collision><geometry><mesh filename="gone.stl"/></geometry></collision></link>
+           <link name="b"/><joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+           <limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>"#,
+    )
+    .expect("urdf written");
     let cases: Vec<(Vec<String>, &str)> = vec![
         // A 3-D trajectory with a 7-joint robot.
         (
@@ -170,6 +179,15 @@ fn the_uav_page_shows_the_curve_and_bad_input_writes_nothing() {
         (
             vec![problem.display().to_string(), traj.display().to_string(), "--fps".into(), "0".into()],
             "--fps",
+        ),
+        (
+            vec![
+                problem.display().to_string(),
+                traj.display().to_string(),
+                "--urdf".into(),
+                meshless.display().to_string(),
+            ],
+            "gone.stl",
         ),
     ];
     for (args, says) in cases {

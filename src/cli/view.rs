@@ -36,6 +36,9 @@ pub struct ViewArgs {
     /// Frames per second of the animation.
     #[arg(long, default_value_t = 50.0)]
     pub fps: f64,
+    /// Obstacles of the scene drawn in red (by name; repeatable).
+    #[arg(long, value_name = "NAME")]
+    pub highlight: Vec<String>,
 }
 
 /// Writes the page; the exit code (2: bad input, nothing written; 3: the page not written).
@@ -93,7 +96,14 @@ fn build(a: &ViewArgs) -> Result<String, String> {
                         .unwrap_or(scene.model.root)
                 }
             };
-            robot_view(&scene, &traj, &problem, link, a.fps)
+            if let Some(h) = a.highlight.iter().find(|h| !scene.obstacles.iter().any(|o| &o.name == *h)) {
+                return Err(format!("--highlight: the scene has no obstacle `{h}`"));
+            }
+            let mut view = robot_view(&scene, &traj, &problem, link, a.fps);
+            for o in view.obstacles.iter_mut().filter(|o| a.highlight.contains(&o.name)) {
+                o.color = [0.85, 0.15, 0.1, 0.9];
+            }
+            view
         }
     };
     page(&title, &view).map_err(|e| format!("the page's scene: {e}"))
