@@ -115,9 +115,23 @@ fn main() -> ExitCode {
         }
         Err(e) => {
             // One line, like every other error of the tool.
+            // One line, like every other error of the tool: clap's message up to its usage part
+            // (missing arguments are named on the lines after the first).
             let text = e.to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
-            eprintln!("{first} (see gcs-planner --help)");
+            let words: Vec<&str> = text
+                .lines()
+                .take_while(|l| {
+                    !l.trim_start().starts_with("Usage:") && !l.trim_start().starts_with("For more")
+                })
+                .map(str::trim)
+                .filter(|l| !l.is_empty())
+                .collect();
+            let line = words.join(" ");
+            let line = line.trim_start_matches("error: ");
+            eprintln!(
+                "{} (see gcs-planner --help)",
+                if line.is_empty() { "invalid arguments" } else { line }
+            );
             return ExitCode::from(2);
         }
     };

@@ -1004,3 +1004,19 @@ fn bench_writes_every_repetition_as_json() {
         .assert_code(EXIT_BAD_INPUT)
         .stderr_has(&["cannot write"]);
 }
+
+#[test]
+fn argument_errors_are_one_line_that_names_the_argument() {
+    let missing = run(["view"]);
+    assert_eq!(missing.code, Some(2), "{}", missing.stderr);
+    let line = missing.stderr.trim();
+    assert_eq!(line.lines().count(), 1, "{line}");
+    assert!(line.contains("<PROBLEM>") && line.contains("--out"), "{line}");
+    let unknown = run(["plan", "--bogus"]);
+    assert_eq!(unknown.code, Some(2));
+    assert!(
+        unknown.stderr.trim().lines().count() == 1 && unknown.stderr.contains("--bogus"),
+        "{}",
+        unknown.stderr
+    );
+}
