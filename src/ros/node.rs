@@ -181,6 +181,9 @@ impl Servers {
     }
 }
 
+/// Shortest time between two `~/markers` messages after checks and obstacle updates.
+const MARKERS_PERIOD: std::time::Duration = std::time::Duration::from_millis(250);
+
 /// A finished blocking job.
 enum Done {
     /// A planned request.
@@ -315,8 +318,10 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
             warn!("trajectory publish failed: {e:?}");
         }
     };
-    // `~/markers` after every plan, check and replan, and within a second of obstacle updates.
+    // `~/markers` at once after every plan; after checks, replans and obstacle updates at most
+    // every MARKERS_PERIOD (checks run up to every `coalesce_s` under a stream of updates).
     let markers_of = std::cell::Cell::new(None);
+    let (markers_at, markers_due) = (std::cell::Cell::new(None::<Instant>), std::cell::Cell::new(false));
     let publish_markers = |state: &State, tool_link: &str| {
         if let Some(m) = state.markers(tool_link) {
             if let Err(e) = markers_pub.publish(m) {
@@ -324,6 +329,8 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
             }
         }
         markers_of.set(Some(state.obstacle_version()));
+        markers_at.set(Some(Instant::now()));
+        markers_due.set(false);
     };
     // SIGTERM (systemd, launch, `kill`) ends the node as Ctrl-C does: the node leaves DDS cleanly.
     let mut terminate = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
@@ -411,12 +418,15 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                     Done::Watch { plan_id, watch, update } => {
                         state.watching = false;
                         handle_watch(&mut state, plan_id, *watch, update, &publish_traj);
-                        publish_markers(&state, &live.tool_link);
+                        markers_due.set(true);
                     }
                 }
                 publish_status(&state);
             },
             _ = fast.tick() => {
+                if markers_due.get() && markers_at.get().is_none_or(|t| t.elapsed() >= MARKERS_PERIOD) {
+                    publish_markers(&state, &live.tool_link);
+                }
                 if !state.watching && state.settle(live.obstacles.coalesce_s, Instant::now()) {
                     if let (Some(plan), Some(ctx)) = (state.active.clone(), state.context(&live)) {
                         state.watching = true;
@@ -435,7 +445,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
             _ = tick.tick() => {
                 publish_status(&state);
                 if markers_of.get() != Some(state.obstacle_version()) {
-                    publish_markers(&state, &live.tool_link);
+                    markers_due.set(true);
                 }
             },
             _ = tokio::signal::ctrl_c() => {
