@@ -34,6 +34,14 @@ pub struct ModelArgs {
     /// The robot's URDF.
     #[arg(long)]
     pub urdf: PathBuf,
+    /// Its scene and where its meshes are.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+}
+
+/// The scene of a robot and where its mesh files are.
+#[derive(Debug, clap::Args)]
+pub struct SceneArgs {
     /// A scene file (gcs-planner/scene@1); none: the robot alone (self-collision only).
     #[arg(long)]
     pub scene: Option<PathBuf>,
@@ -71,13 +79,18 @@ pub struct BenchArgs {
 
 /// Loads the robot and scene of `args`.
 pub fn load(args: &ModelArgs) -> Result<RobotScene, RobotError> {
-    let model = RobotModel::from_urdf_file(&args.urdf)?;
+    load_with(&args.urdf, &args.scene)
+}
+
+/// Loads the robot of `urdf` in the scene of `args`.
+pub fn load_with(urdf: &Path, args: &SceneArgs) -> Result<RobotScene, RobotError> {
+    let model = RobotModel::from_urdf_file(urdf)?;
     let scene = match &args.scene {
         Some(p) => SceneFile::read(p)?,
         None => SceneFile::empty(),
     };
     let mut meshes = MeshResolver::default();
-    if let Some(dir) = args.urdf.parent() {
+    if let Some(dir) = urdf.parent() {
         meshes.roots.push(dir.to_path_buf());
     }
     meshes.roots.extend(args.mesh_roots.iter().cloned());

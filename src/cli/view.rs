@@ -3,7 +3,7 @@
 
 use super::file_error;
 use super::plan::{EXIT_BAD_INPUT, EXIT_OUTPUT};
-use super::robot::{load, ModelArgs};
+use super::robot::{load_with, SceneArgs};
 use gcs_planner::io::{read_problem_file, read_trajectory_file};
 use gcs_planner::view::{curve_view, page, robot_view};
 use std::path::PathBuf;
@@ -21,15 +21,9 @@ pub struct ViewArgs {
     /// The robot's URDF: without it, the page shows the curve in its first three coordinates.
     #[arg(long)]
     pub urdf: Option<PathBuf>,
-    /// A scene file (gcs-planner/scene@1): its obstacles and attachments.
-    #[arg(long)]
-    pub scene: Option<PathBuf>,
-    /// Directories searched for mesh files.
-    #[arg(long = "mesh-root", value_name = "DIR")]
-    pub mesh_roots: Vec<PathBuf>,
-    /// `NAME=DIR`: where `package://NAME/` points.
-    #[arg(long = "package", value_name = "NAME=DIR")]
-    pub packages: Vec<String>,
+    /// The robot's scene (`--scene`, `--mesh-root`, `--package`).
+    #[command(flatten)]
+    pub scene: SceneArgs,
     /// The link whose origin is traced (default: the link deepest in the tree).
     #[arg(long)]
     pub tool_link: Option<String>,
@@ -71,13 +65,7 @@ fn build(a: &ViewArgs) -> Result<String, String> {
     let view = match &a.urdf {
         None => curve_view(&traj, &problem, a.fps),
         Some(urdf) => {
-            let args = ModelArgs {
-                urdf: urdf.clone(),
-                scene: a.scene.clone(),
-                mesh_roots: a.mesh_roots.clone(),
-                packages: a.packages.clone(),
-            };
-            let scene = load(&args).map_err(|e| format!("{}: {e}", urdf.display()))?;
+            let scene = load_with(urdf, &a.scene).map_err(|e| format!("{}: {e}", urdf.display()))?;
             if scene.model.dof() != traj.dim() {
                 return Err(format!(
                     "{}: {} coordinates, but the robot of {} has {}",
@@ -89,12 +77,7 @@ fn build(a: &ViewArgs) -> Result<String, String> {
             }
             let link = match &a.tool_link {
                 Some(name) => scene.model.link(name).map_err(|e| format!("--tool-link: {e}"))?,
-                None => {
-                    let depth = scene.model.link_coordinates();
-                    (0..scene.model.links.len())
-                        .max_by_key(|&i| (depth[i].len(), i))
-                        .unwrap_or(scene.model.root)
-                }
+                None => scene.model.deepest_link(),
             };
             if let Some(h) = a.highlight.iter().find(|h| !scene.obstacles.iter().any(|o| &o.name == *h)) {
                 return Err(format!("--highlight: the scene has no obstacle `{h}`"));

@@ -458,6 +458,13 @@ impl RobotModel {
         &self.link_coordinates
     }
 
+    /// The link moved by the most coordinates (the last such link: the tip of the longest
+    /// chain, e.g. an arm's flange), or the root for a robot without joints.
+    pub fn deepest_link(&self) -> usize {
+        let depth = &self.link_coordinates;
+        (0..self.links.len()).max_by_key(|&i| (depth[i].len(), i)).unwrap_or(self.root)
+    }
+
     /// Checks that `q` has one finite entry per coordinate.
     pub fn check_configuration(&self, q: &[f64]) -> Result<(), RobotError> {
         if q.len() != self.dof() {

@@ -8,8 +8,9 @@ use super::moveit_msgs::{DisplayTrajectory, RobotState, RobotTrajectory, Vector3
 use super::msgs::{Header, JointTrajectory, Time};
 use super::scene_msgs::{Point, Pose, Quaternion};
 use super::viz_msgs::{marker, ColorRgba, Marker, MarkerArray};
-use crate::robot::{fk, RobotModel, ShapeEntry, ShapeSpec};
+use crate::robot::{RobotModel, ShapeEntry, ShapeSpec};
 use crate::trajopt::{Closest, Trajectory};
+use crate::view::link_positions;
 use nalgebra::{Isometry3, Vector3};
 
 /// `DisplayTrajectory` of the sampled trajectory `msg` of robot `model_id`, starting from its
@@ -31,18 +32,11 @@ pub struct TracePoint {
     pub segment: usize,
 }
 
-/// The origin of `link` along `traj`, every `dt_s` seconds and at both ends.
+/// The origin of `link` along `traj`, every `dt_s` seconds or so and at both ends.
 pub fn tool_trace(model: &RobotModel, link: usize, traj: &Trajectory, dt_s: f64) -> Vec<TracePoint> {
-    let (t0, t1) = (traj.start_time(), traj.end_time());
-    let n = ((t1 - t0) / dt_s.max(1e-6)).ceil().clamp(1.0, 100_000.0) as usize;
-    (0..=n)
-        .filter_map(|k| {
-            let t = t0 + (t1 - t0) * k as f64 / n as f64;
-            let (segment, _) = traj.locate(t)?;
-            let q = traj.position(t)?;
-            let position = (fk(model, q.as_slice()).link_poses[link]).translation.vector;
-            Some(TracePoint { position, segment })
-        })
+    link_positions(model, link, traj, 1.0 / dt_s.max(1e-6))
+        .into_iter()
+        .map(|(position, segment)| TracePoint { position, segment })
         .collect()
 }
 

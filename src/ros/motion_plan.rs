@@ -12,7 +12,7 @@ use super::msgs::{
     error_codes as codes, Duration, JointGoal, JointState, PlanTrajectoryRequest, PlanTrajectoryResponse,
 };
 use super::pose_goal::{pose_target, solve_pose};
-use super::request::{start_configuration, Rejection};
+use super::request::{reject, start_configuration, Rejection};
 use crate::geometry::ConvexSet;
 use crate::robot::RobotModel;
 use nalgebra::Isometry3;
@@ -31,10 +31,6 @@ pub struct MotionContext<'a> {
     pub regions: &'a [ConvexSet],
     /// A frame's pose in the base frame.
     pub to_base: &'a dyn Fn(&str) -> Option<Isometry3<f64>>,
-}
-
-fn reject(code: i32, message: impl Into<String>) -> Rejection {
-    Rejection { code, message: message.into() }
 }
 
 /// The fields of `req` the node does not support, refused with MoveIt's code and the field.

@@ -5,7 +5,7 @@
 
 use super::moveit_msgs::{BoundingVolume, Constraints};
 use super::msgs::error_codes as codes;
-use super::request::Rejection;
+use super::request::{reject, Rejection};
 use super::scene_msgs::{primitive, Pose};
 use crate::geometry::ConvexSet;
 use crate::robot::{fk, solve_ik, RobotModel};
@@ -32,10 +32,6 @@ pub struct PoseTarget {
     pub position: Option<PositionRegion>,
     /// The link's orientation and the tolerances (rad) of the error's rotation vector.
     pub orientation: Option<(UnitQuaternion<f64>, Vector3<f64>)>,
-}
-
-fn reject(code: i32, message: String) -> Rejection {
-    Rejection { code, message }
 }
 
 fn finite(values: &[f64], field: &str) -> Result<(), Rejection> {

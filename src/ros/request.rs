@@ -69,7 +69,8 @@ pub struct Rejection {
     pub message: String,
 }
 
-fn reject(code: i32, message: impl Into<String>) -> Rejection {
+/// A rejection with `code` and `message`.
+pub(super) fn reject(code: i32, message: impl Into<String>) -> Rejection {
     Rejection { code, message: message.into() }
 }
 

@@ -360,12 +360,7 @@ impl State {
     pub fn markers(&self, tool_link: &str) -> Option<MarkerArray> {
         let w = self.world.as_ref()?;
         let model = w.model();
-        let link = if tool_link.is_empty() {
-            let depth = model.link_coordinates();
-            (0..model.links.len()).max_by_key(|&i| (depth[i].len(), i))
-        } else {
-            model.link(tool_link).ok()
-        };
+        let link = if tool_link.is_empty() { Some(model.deepest_link()) } else { model.link(tool_link).ok() };
         let trace = match (&self.active, link) {
             (Some(p), Some(l)) => tool_trace(model, l, &p.trajectory, 0.02),
             _ => Vec::new(),

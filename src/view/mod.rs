@@ -6,7 +6,7 @@
 //! The page reads `#t=SECONDS` or `#t=end` from its address.
 
 use crate::geometry::ConvexSet;
-use crate::robot::{fk, PlacedShape, RobotScene};
+use crate::robot::{fk, PlacedShape, RobotModel, RobotScene};
 use crate::trajopt::{Problem, Trajectory};
 use nalgebra::{Isometry3, Vector3};
 use serde::Serialize;
@@ -111,6 +111,24 @@ fn times(traj: &Trajectory, per_s: f64) -> Vec<f64> {
 /// A coordinate's derivative over time, with its bound where the problem gives one.
 type Series = Vec<(f64, Option<f64>)>;
 
+/// The origin of `link` (world, m) and the segment it is on, along `traj` at about `per_s`
+/// uniform times a second, both ends included.
+pub fn link_positions(
+    model: &RobotModel,
+    link: usize,
+    traj: &Trajectory,
+    per_s: f64,
+) -> Vec<(Vector3<f64>, usize)> {
+    times(traj, per_s)
+        .into_iter()
+        .filter_map(|t| {
+            let (segment, _) = traj.locate(t)?;
+            let q = traj.position(t)?;
+            Some((fk(model, q.as_slice()).link_poses[link].translation.vector, segment))
+        })
+        .collect()
+}
+
 /// The velocity and acceleration of `traj` over `ts`, divided by the bounds of each sample's
 /// subgraph in `problem` (by the largest magnitude where a bound is missing).
 pub fn plots(traj: &Trajectory, problem: &Problem, ts: &[f64]) -> Plots {
@@ -189,10 +207,8 @@ pub fn robot_view(
         push3(&mut tool, &k.link_poses[tool_link].translation.vector);
     }
     let mut trace = Vec::new();
-    for t in times(traj, 200.0) {
-        if let Some(q) = traj.position(t) {
-            push3(&mut trace, &fk(&scene.model, q.as_slice()).link_poses[tool_link].translation.vector);
-        }
+    for (p, _) in link_positions(&scene.model, tool_link, traj, 200.0) {
+        push3(&mut trace, &p);
     }
     let obstacles = scene
         .obstacles
