@@ -96,11 +96,16 @@ enum Command {
 fn main() -> ExitCode {
     // ros2-client warns when ROS_DISTRO is unset, which it is for users without a ROS
     // installation (the node needs none); a mismatched distribution is still an error.
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into());
-    let filter = match "ros2_client::distributions=error".parse() {
-        Ok(d) => filter.add_directive(d),
-        Err(_) => filter,
-    };
+    // RustDDS logs at INFO each time a wake-up socket of its event loop is full
+    // (`PollEventSender.send … os error 11`). The socket carries no data: when it is full, a
+    // wake-up is already pending, so nothing is lost, and under load these lines would be
+    // most of the log.
+    let mut filter = tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into());
+    for directive in ["ros2_client::distributions=error", "rustdds::mio_source=warn"] {
+        if let Ok(d) = directive.parse() {
+            filter = filter.add_directive(d);
+        }
+    }
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -114,7 +119,6 @@ fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
         Err(e) => {
-            // One line, like every other error of the tool.
             // One line, like every other error of the tool: clap's message up to its usage part
             // (missing arguments are named on the lines after the first).
             let text = e.to_string();

@@ -70,14 +70,14 @@ fn bad_urdfs_give_clear_errors() {
 fn multi_dof_joints_expand_to_coordinates() {
     let planar = two("<sphere radius=\"0.1\"/>", "planar", "0 0 0");
     let m = RobotModel::from_urdf_str(&planar).unwrap();
-    assert_eq!(m.coordinate_names(), ["j/x", "j/y", "j/theta"]);
+    assert_eq!(m.coordinate_names(), ["j/x", "j/y", "j/yaw"]);
     let k = gcs_planner::robot::fk(&m, &[0.3, -0.2, 0.5]);
     let p = k.link_poses[m.link("b").unwrap()].translation.vector;
     assert!((p - nalgebra::Vector3::new(0.3, -0.2, 0.0)).norm() < 1e-12, "{p}");
     let floating = two("<sphere radius=\"0.1\"/>", "floating", "0 0 0");
     let m = RobotModel::from_urdf_str(&floating).unwrap();
-    assert_eq!(m.dof(), 6);
-    let k = gcs_planner::robot::fk(&m, &[1.0, 2.0, 3.0, 0.3, 0.2, 0.1]);
+    assert_eq!(m.coordinate_names(), ["j/x", "j/y", "j/z", "j/roll", "j/pitch", "j/yaw"]);
+    let k = gcs_planner::robot::fk(&m, &[1.0, 2.0, 3.0, 0.1, 0.2, 0.3]);
     let x = k.link_poses[m.link("b").unwrap()];
     let want = gcs_planner::robot::model::pose_xyz_rpy(&[1.0, 2.0, 3.0], &[0.1, 0.2, 0.3]);
     assert!((x.to_homogeneous() - want.to_homogeneous()).amax() < 1e-12);

@@ -1,6 +1,8 @@
-//! The iiwa model against Drake's reference values (`tests/data/iiwa/drake_reference.json`,
-//! pydrake 1.51.1): FK of every link and of the gripper frame, the link-7 Jacobian, collision
-//! flags and minimum signed distances on 50 configurations.
+//! The robot models against Drake's reference values (pydrake 1.51.1). The iiwa
+//! (`tests/data/iiwa/drake_reference.json`): FK of every link and of the gripper frame, the
+//! link-7 Jacobian, collision flags and minimum signed distances on 50 configurations. Spot
+//! with its arm on a planar base (`tests/data/spot/`): FK of the body, wrist, finger and tool
+//! point on 10 configurations, and the clearances of the named configurations.
 
 use gcs_planner::robot::{forward_kinematics, MeshResolver, RobotModel, RobotScene, SceneFile};
 use nalgebra::{Matrix3, Vector3};
@@ -149,4 +151,68 @@ fn collision_flags_and_signed_distances_match_drake() {
         }
     }
     eprintln!("largest signed-distance difference from Drake: {worst:.1e} m");
+}
+
+fn spot() -> RobotScene {
+    let model = RobotModel::from_urdf_file(&repo("urdf/spot/spot_arm_planar_primitive.urdf")).unwrap();
+    let scene = SceneFile::read(&repo("config/spot_scene.json")).unwrap();
+    RobotScene::new(model, &scene, &MeshResolver::default()).unwrap()
+}
+
+#[test]
+fn spot_planar_base_kinematics_match_drake_to_1e9() {
+    let r = data("spot/reference_fk.json");
+    let s = spot();
+    let m = &s.model;
+    assert_eq!(
+        m.coordinate_names(),
+        ["base_planar/x", "base_planar/y", "base_planar/yaw", "arm_sh0", "arm_sh1", "arm_el0", "arm_el1"]
+            .into_iter()
+            .chain(["arm_wr0", "arm_wr1", "arm_f1x"])
+            .collect::<Vec<_>>()
+    );
+    assert!(m.coordinates[2].continuous, "the base yaw wraps around");
+    let configs = r["configs"].as_array().unwrap();
+    assert_eq!(configs.len(), 10);
+    let (tool_link, tool_pose) = s.frames["tool"];
+    let mut worst: f64 = 0.0;
+    for (i, c) in configs.iter().enumerate() {
+        let k = forward_kinematics(m, &q_of(c)).unwrap();
+        for (key, link) in
+            [("body", "body"), ("arm_link_wr1", "arm_link_wr1"), ("arm_link_fngr", "arm_link_fngr")]
+        {
+            let x = &k.link_poses[m.link(link).unwrap()];
+            let dp = (x.translation.vector - vec3(&c[key]["p"])).amax();
+            let dr = (x.rotation.to_rotation_matrix().matrix() - mat3(&c[key]["R"])).amax();
+            assert!(dp < 1e-9 && dr < 1e-9, "config {i} {link}: position {dp:.1e}, rotation {dr:.1e}");
+            worst = worst.max(dp).max(dr);
+        }
+        let tcp = &c["tcp_world"];
+        let x = k.link_poses[tool_link] * tool_pose;
+        let dp = (x.translation.vector - vec3(tcp)).amax();
+        assert!(dp < 1e-9, "config {i} tool point: {dp:.1e}");
+        worst = worst.max(dp);
+    }
+    eprintln!("largest Spot FK difference from Drake: {worst:.1e}");
+}
+
+#[test]
+fn spot_named_configurations_have_drakes_clearances() {
+    let r = data("spot/named_configs.json");
+    let s = spot();
+    for (name, c) in r["configs"].as_object().unwrap() {
+        let checks = &c["checks"];
+        let (scene, selfc) = s.closest(&q_of(c)).unwrap();
+        for (ours, key) in [(scene, "primitive_min_dist_robot_scene"), (selfc, "primitive_min_dist_self")] {
+            let ours = ours.expect("a closest pair");
+            let drake = checks[key]["d"].as_f64().unwrap();
+            // Drake's values are rounded to 0.1 mm.
+            assert!(
+                (ours.distance - drake).abs() <= 6e-5,
+                "{name} {key}: ours {:.5} ({:?}) vs Drake {drake}",
+                ours.distance,
+                s.pair_names(&ours)
+            );
+        }
+    }
 }

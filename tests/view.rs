@@ -3,7 +3,7 @@
 //! robot's tool point moves to where the trajectory's end puts it, and no script error is
 //! logged. Bad input writes no page. Without Chromium the browser part skips and says so.
 
-use gcs_planner::io::{read_problem_file, write_trajectory_file};
+use gcs_planner::io::{read_problem_file, read_trajectory_file, write_trajectory_file};
 use gcs_planner::robot::{fk, RobotModel};
 use gcs_planner::trajopt::{plan, PlannerSettings};
 use std::path::{Path, PathBuf};
@@ -45,6 +45,19 @@ fn chromium() -> Option<PathBuf> {
 
 /// What the page reports at `#t=…`: (t, tool point, drawn pixels of the centre's 64×64, errors).
 fn state(browser: &Path, page: &Path, at: &str, screenshot: &Path) -> (f64, [f64; 3], u64, Vec<String>) {
+    let v = state_json(browser, page, at, screenshot);
+    let tool = v["tool"].as_array().expect("tool");
+    let f = |x: &serde_json::Value| x.as_f64().expect("number");
+    (
+        f(&v["t"]),
+        [f(&tool[0]), f(&tool[1]), f(&tool[2])],
+        v["drawn_pixels"].as_u64().expect("pixels"),
+        v["errors"].as_array().expect("errors").iter().map(|e| e.to_string()).collect(),
+    )
+}
+
+/// The page's whole report at `#t=…`, after taking a screenshot.
+fn state_json(browser: &Path, page: &Path, at: &str, screenshot: &Path) -> serde_json::Value {
     let url = format!("file://{}#t={at}", page.display());
     let common = [
         "--headless",
@@ -68,15 +81,15 @@ fn state(browser: &Path, page: &Path, at: &str, screenshot: &Path) -> (f64, [f64
     let rest = &text[start + 12..];
     let json =
         rest[..rest.find('"').expect("end of attribute")].replace("&quot;", "\"").replace("&amp;", "&");
-    let v: serde_json::Value = serde_json::from_str(&json).expect("state JSON");
-    let tool = v["tool"].as_array().expect("tool");
-    let f = |x: &serde_json::Value| x.as_f64().expect("number");
-    (
-        f(&v["t"]),
-        [f(&tool[0]), f(&tool[1]), f(&tool[2])],
-        v["drawn_pixels"].as_u64().expect("pixels"),
-        v["errors"].as_array().expect("errors").iter().map(|e| e.to_string()).collect(),
-    )
+    serde_json::from_str(&json).expect("state JSON")
+}
+
+/// The scene the page embeds.
+fn embedded_scene(html: &str) -> serde_json::Value {
+    let tag = "<script type=\"application/json\" id=\"scene\">";
+    let start = html.find(tag).expect("scene script") + tag.len();
+    let end = start + html[start..].find("</script>").expect("end of the scene script");
+    serde_json::from_str(&html[start..end].replace("<\\/", "</")).expect("scene JSON")
 }
 
 #[test]
@@ -132,6 +145,72 @@ fn the_iiwa_page_shows_the_robot_moving_along_the_tour() {
     let (_, pm, _, em) = state(&browser, &page, "4.5", &dir.join("tmid.png"));
     let away = ((pm[0] - p0[0]).powi(2) + (pm[1] - p0[1]).powi(2) + (pm[2] - p0[2]).powi(2)).sqrt();
     assert!(em.is_empty() && away > 0.05, "the tool moved {away} m by t = 4.5 s (start to end {moved} m)");
+}
+
+#[test]
+fn ghosts_and_traces_of_more_links() {
+    let dir = scratch("ghosts");
+    let problem = "tests/data/benchmarks/iiwa_tour_ngcs.json";
+    let traj = planned(problem, &dir);
+    let page = dir.join("ghosts.html");
+    let urdf = repo("urdf/iiwa14.urdf");
+    let problem_path = repo(problem);
+    let args = [problem_path.to_str().unwrap(), traj.to_str().unwrap(), "--urdf", urdf.to_str().unwrap()];
+    let (ok, err) =
+        view(&[&args[..], &["--ghosts", "--trace", "iiwa_link_4", "--out", page.to_str().unwrap()]].concat());
+    assert!(ok, "{err}");
+    let bad = dir.join("bad.html");
+    let (ok, err) = view(&[&args[..], &["--trace", "no_such_link", "--out", bad.to_str().unwrap()]].concat());
+    assert!(!ok && err.contains("--trace") && !bad.exists(), "an unknown --trace link: {err}");
+    // One ghost per distinct region of a segment with a duration (the tour's legs share their
+    // regions), each with every body's pose.
+    let p = read_problem_file(&repo(problem)).expect("problem");
+    let t = read_trajectory_file(&traj, &p).expect("trajectory");
+    let mut regions: Vec<String> = t
+        .segments
+        .iter()
+        .filter(|s| p.subgraphs[s.subgraph].order > 0)
+        .map(|s| format!("{:?}", p.subgraphs[s.subgraph].regions[s.region]))
+        .collect();
+    regions.sort_unstable();
+    regions.dedup();
+    let scene = embedded_scene(&std::fs::read_to_string(&page).expect("page"));
+    let traces = scene["traces"].as_array().expect("traces");
+    assert!(traces.len() == 1 && traces[0].as_array().is_some_and(|t| t.len() > 30), "one more trace");
+    let ghosts = scene["ghosts"].as_array().expect("ghosts");
+    let bodies = scene["bodies"].as_array().expect("bodies").len();
+    assert!(
+        regions.len() > 1 && ghosts.len() == regions.len(),
+        "{} ghosts, {} regions",
+        ghosts.len(),
+        regions.len()
+    );
+    // Each ghost is a still pose: every body's pose is finite, with a unit quaternion, and the
+    // ghosts differ from one another.
+    for g in ghosts {
+        let g: Vec<f64> = g.as_array().expect("poses").iter().map(|x| x.as_f64().expect("number")).collect();
+        assert_eq!(g.len(), 7 * bodies);
+        for pose in g.chunks(7) {
+            let n = pose[3..].iter().map(|x| x * x).sum::<f64>().sqrt();
+            assert!(pose.iter().all(|x| x.is_finite()) && (n - 1.0).abs() < 1e-5, "pose {pose:?}");
+        }
+    }
+    for (i, g) in ghosts.iter().enumerate() {
+        assert!(ghosts[..i].iter().all(|o| o != g), "ghost {i} repeats an earlier one");
+    }
+    // Without --ghosts there are none.
+    let plain = dir.join("plain.html");
+    let (ok, err) = view(&[&args[..], &["--out", plain.to_str().unwrap()]].concat());
+    assert!(ok, "{err}");
+    let none = embedded_scene(&std::fs::read_to_string(&plain).expect("page"));
+    assert_eq!(none["ghosts"].as_array().map(Vec::len), Some(0));
+    let Some(browser) = chromium() else {
+        eprintln!("SKIPPED the browser checks: no Chromium (apt-get install chromium, or set GCS_CHROMIUM)");
+        return;
+    };
+    let v = state_json(&browser, &page, "0", &dir.join("ghosts.png"));
+    assert_eq!(v["ghosts"].as_u64(), Some(regions.len() as u64), "{v}");
+    assert!(v["errors"].as_array().is_some_and(Vec::is_empty), "script errors: {v}");
 }
 
 #[test]

@@ -1,11 +1,11 @@
-//! `gcs-planner view PROBLEM TRAJECTORY --out PAGE.html [--urdf U [--scene S]]`: the 3-D page of
+//! `gcs-planner view PROBLEM TRAJECTORY --out PAGE.html [--urdf U [--scene S] [--ghosts]]`: the 3-D page of
 //! a plan (see [`gcs_planner::view`]).
 
 use super::file_error;
 use super::plan::{EXIT_BAD_INPUT, EXIT_OUTPUT};
 use super::robot::{load_with, SceneArgs};
 use gcs_planner::io::{read_problem_file, read_trajectory_file};
-use gcs_planner::view::{curve_view, page, robot_view};
+use gcs_planner::view::{curve_view, ghost_poses, link_trace, page, robot_view, visited_region_centres};
 use std::path::PathBuf;
 
 /// Arguments of `view`.
@@ -33,6 +33,13 @@ pub struct ViewArgs {
     /// Obstacles of the scene drawn in red (by name; repeatable).
     #[arg(long, value_name = "NAME")]
     pub highlight: Vec<String>,
+    /// Also trace this link's origin (repeatable), such as a mobile base's.
+    #[arg(long, value_name = "LINK")]
+    pub trace: Vec<String>,
+    /// Also draw the robot, translucent, at the Chebyshev centre of every region the plan passes
+    /// through.
+    #[arg(long)]
+    pub ghosts: bool,
 }
 
 /// Writes the page; the exit code (2: bad input, nothing written; 3: the page not written).
@@ -85,6 +92,13 @@ fn build(a: &ViewArgs) -> Result<String, String> {
             let mut view = robot_view(&scene, &traj, &problem, link, a.fps);
             for o in view.obstacles.iter_mut().filter(|o| a.highlight.contains(&o.name)) {
                 o.color = [0.85, 0.15, 0.1, 0.9];
+            }
+            for name in &a.trace {
+                let link = scene.model.link(name).map_err(|e| format!("--trace: {e}"))?;
+                view.traces.push(link_trace(&scene.model, link, &traj));
+            }
+            if a.ghosts {
+                view.ghosts = ghost_poses(&scene, &visited_region_centres(&traj, &problem));
             }
             view
         }

@@ -6,6 +6,7 @@
 //! scene: iiwa_scene.json             # static scene (gcs-planner/scene@1); optional
 //! mesh_roots: []                     # extra mesh directories; optional
 //! packages: {}                       # package://NAME → directory; optional
+//! bounds: {base/x: [-1, 3]}          # replace these coordinates' limits (m or rad); optional
 //! seeds:                             # hand seeds, in order (rad or m)
 //!   - {name: AS, q: [0, 0.47, 0, -0.67, 0, 0.43, 1.57]}
 //! iris: {epsilon: 0.01, delta: 0.05} # IrisZoSettings; every key optional
@@ -53,6 +54,10 @@ pub struct BuildConfig {
     /// Where `package://NAME/` points.
     #[serde(default)]
     pub packages: BTreeMap<String, PathBuf>,
+    /// Limits `[lower, upper]` (rad or m) that replace the URDF's for the named coordinates:
+    /// the region box of a planar or floating base, whose URDF joint has none.
+    #[serde(default)]
+    pub bounds: BTreeMap<String, [f64; 2]>,
     /// Hand seeds.
     #[serde(default)]
     pub seeds: Vec<NamedSeed>,
@@ -125,6 +130,14 @@ impl BuildConfig {
         if !(c.min_overlap >= 0.0 && c.min_overlap.is_finite()) {
             return Err(RegionError::invalid("min_overlap", format!("{} is not ≥ 0", c.min_overlap)));
         }
+        for (name, [lo, hi]) in &c.bounds {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(RegionError::invalid(
+                    format!("bounds.{name}"),
+                    format!("[{lo}, {hi}] is not a finite interval with lower < upper"),
+                ));
+            }
+        }
         let mut names = std::collections::HashSet::new();
         for (i, s) in c.seeds.iter().enumerate() {
             if s.name.is_empty() || !names.insert(s.name.as_str()) {
@@ -148,7 +161,8 @@ impl BuildConfig {
     /// Loads the URDF and the scene and fingerprints them.
     pub fn load_robot(&self) -> Result<LoadedRobot, RegionError> {
         let urdf_text = std::fs::read_to_string(&self.urdf).map_err(|e| RegionError::io(&self.urdf, e))?;
-        let model = RobotModel::from_urdf_str(&urdf_text)?;
+        let mut model = RobotModel::from_urdf_str(&urdf_text)?;
+        self.apply_bounds(&mut model)?;
         let (scene, scene_text) = match &self.scene {
             Some(p) => {
                 let t = std::fs::read_to_string(p).map_err(|e| RegionError::io(p, e))?;
@@ -210,8 +224,23 @@ impl BuildConfig {
     }
 
     /// The hash of what the regions depend on besides the robot: seeds and settings.
+    /// Replaces the limits of the coordinates named in `bounds`; an unknown name is an error.
+    fn apply_bounds(&self, model: &mut RobotModel) -> Result<(), RegionError> {
+        for (name, &[lo, hi]) in &self.bounds {
+            let c = model.coordinates.iter_mut().find(|c| &c.name == name).ok_or_else(|| {
+                RegionError::invalid(format!("bounds.{name}"), "the robot has no coordinate of this name")
+            })?;
+            (c.lower, c.upper) = (lo, hi);
+        }
+        Ok(())
+    }
+
     pub(crate) fn settings_hash(&self) -> u64 {
         let mut h = FNV_OFFSET;
+        for (name, b) in &self.bounds {
+            h = feed(h, name.as_bytes());
+            h = b.iter().fold(h, |h, v| mix_seed(h, v.to_bits()));
+        }
         for s in &self.seeds {
             h = feed(h, s.name.as_bytes());
             h = s.q.iter().fold(h, |h, v| mix_seed(h, v.to_bits()));

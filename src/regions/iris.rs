@@ -17,7 +17,7 @@
 use super::ellipsoid::{max_volume_inscribed, Ellipsoid};
 use super::sampling::{hit_and_run, mix_seed, HitAndRun};
 use super::stats::{binomial_threshold, particles_for, round_delta};
-use super::{CollisionChecker, RegionError};
+use super::{CollisionChecker, RegionError, WRAP_HALF_WIDTH};
 use crate::geometry::HPolytope;
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
@@ -154,7 +154,8 @@ pub struct GrownRegion {
 }
 
 /// Grows a region around `seed` (collision-free, inside `domain`) with `checker`.
-/// `domain` defaults to the checker's limits. `name` labels errors.
+/// `domain` defaults to the checker's limits, narrowed to `seed ± WRAP_HALF_WIDTH` on the
+/// coordinates that wrap around. `name` labels errors.
 pub fn grow_region(
     checker: &dyn CollisionChecker,
     name: &str,
@@ -164,17 +165,23 @@ pub fn grow_region(
 ) -> Result<GrownRegion, RegionError> {
     settings.validate()?;
     let n = checker.dim();
-    let (lb, ub) = checker.limits();
-    let domain = match domain {
-        Some(d) => d.clone(),
-        None => HPolytope::from_box(lb, ub)?,
-    };
-    if seed.len() != n || domain.dim() != n {
+    if seed.len() != n || domain.is_some_and(|d| d.dim() != n) {
         return Err(RegionError::invalid(
             format!("seeds.{name}"),
             format!("{} values for {n} coordinates", seed.len()),
         ));
     }
+    let domain = match domain {
+        Some(d) => d.clone(),
+        None => {
+            let (mut lb, mut ub) = checker.limits();
+            for i in (0..n).filter(|&i| checker.wraps(i)) {
+                lb[i] = lb[i].max(seed[i] - WRAP_HALF_WIDTH);
+                ub[i] = ub[i].min(seed[i] + WRAP_HALF_WIDTH);
+            }
+            HPolytope::from_box(lb, ub)?
+        }
+    };
     let depth = (0..domain.num_faces())
         .map(|i| (domain.b[i] - (domain.a.row(i) * seed)[0]) / domain.a.row(i).norm())
         .fold(f64::INFINITY, f64::min);

@@ -47,9 +47,17 @@ pub trait CollisionChecker: Sync {
     fn is_free(&self, q: &[f64]) -> bool;
     /// Names of the coordinates, in order.
     fn coordinate_names(&self) -> Vec<String>;
+    /// True for coordinate `i` when it is an angle that wraps around (a continuous joint):
+    /// each region then stays narrower than π on it.
+    fn wraps(&self, i: usize) -> bool;
 }
 
-/// Limit used for coordinates without finite limits (continuous joints): ±π rad.
+/// Half-width (rad) of the slab around the seed that bounds a region on a coordinate that
+/// wraps around: under π/2, so that the planner's wrapped copies never overlap.
+pub const WRAP_HALF_WIDTH: f64 = 1.5;
+
+/// Limit used for coordinates without finite limits and without a build `bounds` entry: ±π
+/// (rad, or m for a base's translations).
 pub const UNBOUNDED_LIMIT: f64 = std::f64::consts::PI;
 
 impl CollisionChecker for RobotScene {
@@ -74,5 +82,9 @@ impl CollisionChecker for RobotScene {
 
     fn coordinate_names(&self) -> Vec<String> {
         self.model.coordinate_names()
+    }
+
+    fn wraps(&self, i: usize) -> bool {
+        self.model.coordinates[i].continuous
     }
 }

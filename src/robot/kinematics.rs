@@ -36,7 +36,7 @@ pub fn fk(model: &RobotModel, q: &[f64]) -> Kinematics {
     let mut revolute = vec![false; n];
     for j in &model.joints {
         let mut x = link_poses[j.parent] * j.origin;
-        for c in j.coordinates.clone() {
+        for c in j.motion_order() {
             let m = &model.coordinates[c].motion;
             let (axis, rev) = match m {
                 Motion::Revolute(a) => (a, true),
@@ -157,19 +157,40 @@ mod tests {
         (k.link_poses[link] * nalgebra::Point3::from(*local)).coords
     }
 
+    const FLOATING: &str = r#"<robot name="float">
+      <link name="world"/><link name="body"/><link name="tool"/>
+      <joint name="base" type="floating"><parent link="world"/><child link="body"/>
+        <origin xyz="0.1 0 0.5" rpy="0 0 0.2"/></joint>
+      <joint name="j1" type="revolute"><parent link="body"/><child link="tool"/>
+        <origin xyz="0.3 0.1 0" rpy="0.2 0.1 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+    </robot>"#;
+
     #[test]
     fn jacobian_and_bias_match_finite_differences() {
-        let m = RobotModel::from_urdf_str(ARM).unwrap();
+        check_against_finite_differences(ARM, &[0.4, 0.3, -0.7], &[0.5, -0.2, 0.9]);
+    }
+
+    #[test]
+    fn floating_base_jacobian_and_bias_match_finite_differences() {
+        check_against_finite_differences(
+            FLOATING,
+            &[0.3, -0.2, 0.1, 0.4, -0.3, 1.1, 0.6],
+            &[0.2, 0.1, -0.3, 0.7, -0.4, 0.5, 0.9],
+        );
+    }
+
+    fn check_against_finite_differences(urdf: &str, q: &[f64], qd: &[f64]) {
+        let m = RobotModel::from_urdf_str(urdf).unwrap();
         let tool = m.link("tool").unwrap();
-        let q = [0.4, 0.3, -0.7];
-        let qd = DVector::from_vec(vec![0.5, -0.2, 0.9]);
+        let n = q.len();
+        let qd = DVector::from_column_slice(qd);
         let local = Vector3::new(0.05, -0.02, 0.1);
-        let k = fk(&m, &q);
-        let p = point_on(&m, &q, tool, &local);
+        let k = fk(&m, q);
+        let p = point_on(&m, q, tool, &local);
         let j = k.jacobian(tool, &p);
         let eps = 1e-6;
-        for c in 0..3 {
-            let (mut qp, mut qm) = (q, q);
+        for c in 0..n {
+            let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
             qp[c] += eps;
             qm[c] -= eps;
             let v = (point_on(&m, &qp, tool, &local) - point_on(&m, &qm, tool, &local)) / (2.0 * eps);
@@ -180,7 +201,7 @@ mod tests {
         }
         // J̇q̇ = d/dt (J(q(t)) q̇) along q(t) = q + t q̇.
         let at = |t: f64| {
-            let qt: Vec<f64> = (0..3).map(|i| q[i] + t * qd[i]).collect();
+            let qt: Vec<f64> = (0..n).map(|i| q[i] + t * qd[i]).collect();
             let kt = fk(&m, &qt);
             kt.jacobian(tool, &point_on(&m, &qt, tool, &local)) * &qd
         };

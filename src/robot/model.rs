@@ -1,8 +1,8 @@
 //! The robot's kinematic tree read from a URDF (file or string, as it arrives on
 //! `/robot_description`): links with their collision geometry, joints with their origins and
 //! limits, and the configuration coordinates q (one per revolute, continuous or prismatic
-//! joint; two translations and a rotation for planar joints; three translations and
-//! roll-pitch-yaw for floating joints), in URDF joint order.
+//! joint; x, y and yaw for planar joints; x, y, z, roll, pitch and yaw for floating
+//! joints), in URDF joint order.
 
 use super::error::{finite, RobotError};
 use nalgebra::{Isometry3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
@@ -85,8 +85,19 @@ pub struct Joint {
     pub child: usize,
     /// Pose of the joint frame in the parent link frame.
     pub origin: Isometry3<f64>,
-    /// Its coordinates (indices into [`RobotModel::coordinates`]), applied in order.
+    /// Its coordinates (indices into [`RobotModel::coordinates`]).
     pub coordinates: std::ops::Range<usize>,
+}
+
+impl Joint {
+    /// Its coordinates in the order their motions compose from the parent side: the
+    /// index order, except that a floating joint's x, y, z, roll, pitch, yaw apply as
+    /// translation, then yaw, pitch and roll (R = Rz·Ry·Rx).
+    pub fn motion_order(&self) -> impl Iterator<Item = usize> {
+        const FLOATING: [usize; 6] = [0, 1, 2, 5, 4, 3];
+        let (start, floating) = (self.coordinates.start, self.kind == JointKind::Floating);
+        (0..self.coordinates.len()).map(move |k| start + if floating { FLOATING[k] } else { k })
+    }
 }
 
 /// A collision shape (m), centred at its frame's origin. In scene files:
@@ -413,7 +424,7 @@ impl RobotModel {
         let mut link_coordinates = vec![Vec::new(); links.len()];
         for j in &joints {
             let mut c = link_coordinates[j.parent].clone();
-            c.extend(j.coordinates.clone());
+            c.extend(j.motion_order());
             link_coordinates[j.child] = c;
         }
         let model = RobotModel {
@@ -552,16 +563,16 @@ fn add_coordinates(j: &urdf_rs::Joint, k: usize, out: &mut Vec<Coordinate>) -> R
             let v = Unit::new_normalize(n.cross(&u));
             out.push(coordinate(format!("{}/x", j.name), Motion::Prismatic(u), -inf, inf, false));
             out.push(coordinate(format!("{}/y", j.name), Motion::Prismatic(v), -inf, inf, false));
-            out.push(coordinate(format!("{}/theta", j.name), Motion::Revolute(n), -inf, inf, true));
+            out.push(coordinate(format!("{}/yaw", j.name), Motion::Revolute(n), -inf, inf, true));
             JointKind::Planar
         }
         J::Floating => {
             for (s, a) in [("x", Vector3::x_axis()), ("y", Vector3::y_axis()), ("z", Vector3::z_axis())] {
                 out.push(coordinate(format!("{}/{s}", j.name), Motion::Prismatic(a), -inf, inf, false));
             }
-            // R = Rz(yaw)·Ry(pitch)·Rx(roll): yaw first along the chain.
+            // R = Rz(yaw)·Ry(pitch)·Rx(roll); `Joint::motion_order` applies yaw first.
             for (s, a) in
-                [("yaw", Vector3::z_axis()), ("pitch", Vector3::y_axis()), ("roll", Vector3::x_axis())]
+                [("roll", Vector3::x_axis()), ("pitch", Vector3::y_axis()), ("yaw", Vector3::z_axis())]
             {
                 out.push(coordinate(format!("{}/{s}", j.name), Motion::Revolute(a), -inf, inf, false));
             }

@@ -212,6 +212,9 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
     // The configuration as it is now: the run-time parameters change it.
     let mut live = cfg.clone();
     let latched = reliable(1, Durability::TransientLocal);
+    // Outputs are volatile, as RViz and MoveIt subscribe by default: a transient-local writer
+    // keeps every sample while no reliable reader acknowledges them.
+    let output = reliable(1, Durability::Volatile);
     let desc_sub: Subscription<StringMsg> =
         subscribe(node, &cfg.robot_description_topic, ("std_msgs", "String"), &latched)?;
     let js_qos =
@@ -220,15 +223,15 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
         subscribe(node, &cfg.joint_states_topic, ("sensor_msgs", "JointState"), &js_qos)?;
     let private = |base: &str| Name::new(&format!("/{}", cfg.node_name), base).map_err(ros);
     let traj_pub: Publisher<JointTrajectory> =
-        publisher(node, &private("trajectory")?, ("trajectory_msgs", "JointTrajectory"), &latched)?;
+        publisher(node, &private("trajectory")?, ("trajectory_msgs", "JointTrajectory"), &output)?;
     let display_pub: Option<Publisher<DisplayTrajectory>> = match cfg.display_topic.as_str() {
         "" => None,
-        t => Some(publisher(node, &abs_name(t)?, ("moveit_msgs", "DisplayTrajectory"), &latched)?),
+        t => Some(publisher(node, &abs_name(t)?, ("moveit_msgs", "DisplayTrajectory"), &output)?),
     };
     let markers_pub: Publisher<MarkerArray> =
-        publisher(node, &private("markers")?, ("visualization_msgs", "MarkerArray"), &latched)?;
+        publisher(node, &private("markers")?, ("visualization_msgs", "MarkerArray"), &output)?;
     let status_pub: Publisher<StringMsg> =
-        publisher(node, &private("status")?, ("std_msgs", "String"), &latched)?;
+        publisher(node, &private("status")?, ("std_msgs", "String"), &output)?;
     let mapping = match cfg.service_mapping {
         Mapping::Cyclone => ServiceMapping::Cyclone,
         Mapping::Enhanced => ServiceMapping::Enhanced,

@@ -168,11 +168,11 @@ pub fn set_violation(set: &ConvexSet, x: &DVector<f64>) -> f64 {
     }
 }
 
-/// Largest violation of `lb ≤ x ≤ ub` relative to the bound magnitude.
+/// Largest violation of `lb ≤ x ≤ ub` relative to [`Bounds::scale`].
 fn bound_violation(b: &Bounds, x: &DVector<f64>) -> f64 {
     (0..x.len())
         .map(|j| {
-            let scale = b.lb[j].abs().max(b.ub[j].abs()).max(1e-12);
+            let scale = b.scale(j);
             ((b.lb[j] - x[j]).max(x[j] - b.ub[j]) / scale).max(0.0)
         })
         .fold(0.0, f64::max)
@@ -530,4 +530,20 @@ pub fn check_trajectory(p: &Problem, traj: &Trajectory) -> CheckReport {
     }
     c.report.passed = c.report.violations.is_empty();
     c.report
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{bound_violation, Bounds};
+    use nalgebra::DVector;
+
+    #[test]
+    fn bounds_of_zero_measure_the_excess_absolutely() {
+        // A joint held still (velocity bounds [0, 0]) and one bounded by ±2.
+        let b = Bounds { lb: DVector::from_vec(vec![0.0, -2.0]), ub: DVector::from_vec(vec![0.0, 2.0]) };
+        let v = |a: f64, c: f64| bound_violation(&b, &DVector::from_vec(vec![a, c]));
+        assert!(v(1e-9, 0.0) <= 1e-8, "solver noise on a still joint is not a violation: {}", v(1e-9, 0.0));
+        assert!((v(1e-3, 0.0) - 1e-3).abs() < 1e-12, "1e-3 on a still joint is 1e-3");
+        assert!((v(0.0, 3.0) - 0.5).abs() < 1e-12, "3 against 2 is 50 % over");
+    }
 }

@@ -286,9 +286,13 @@ mod tests {
         let (bound, upper) = (drawn.pruned[0].1, drawn.upper);
         let real = solve_restriction(g, &detour, &settings).cost;
         assert!(real >= bound - 1e-6 && bound > upper, "detour {real}, bound {bound}, straight {upper}");
-        // Without pruning the detour is solved and nothing is added.
+        // Without pruning the detour is solved, and the guessed path joins it.
         let drawn = rounded_restrictions(&inputs, vec![detour.clone()], None, None, false, &mut stats);
-        assert!(drawn.pruned.is_empty() && drawn.added_guess.is_none());
-        assert_eq!(drawn.restrictions[0].edges, detour);
+        assert!(drawn.pruned.is_empty() && drawn.added_guess.as_ref() == Some(&straight));
+        let solved: Vec<&Vec<EdgeId>> = drawn.restrictions.iter().map(|r| &r.edges).collect();
+        assert_eq!(solved, [&detour, &straight]);
+        // A drawn guess is not added twice.
+        let drawn = rounded_restrictions(&inputs, vec![straight.clone()], None, None, false, &mut stats);
+        assert!(drawn.added_guess.is_none() && drawn.restrictions.len() == 1);
     }
 }

@@ -18,6 +18,17 @@ impl Bounds {
     pub fn symmetric(m: DVector<f64>) -> Self {
         Self { lb: -m.clone(), ub: m }
     }
+
+    /// The scale that makes an excess over coordinate `j`'s bounds relative: the larger bound
+    /// magnitude, or 1 (an absolute excess) where both bounds are zero, as for a joint held still.
+    pub fn scale(&self, j: usize) -> f64 {
+        let magnitude = self.lb[j].abs().max(self.ub[j].abs());
+        if magnitude > 0.0 {
+            magnitude
+        } else {
+            1.0
+        }
+    }
 }
 
 /// Bounds on the `order`-th time derivative of `q(t)`: exact in nonlinear rounding,

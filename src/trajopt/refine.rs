@@ -300,6 +300,44 @@ impl<'m> PathProgram<'m> {
     }
 }
 
+/// The families of nonconvex rows of a path program, in the order they are linearized.
+const FAMILIES: [&str; 4] = ["derivative bounds", "continuity", "distance", "task space"];
+
+impl PathProgram<'_> {
+    /// Appends the linearized rows at `x` of family `k` of [`FAMILIES`].
+    fn linearize_family(&self, k: usize, x: &[f64], rows: &mut Vec<LinearizedRow>) {
+        match k {
+            0 => self.bounds.iter().for_each(|t| t.linearize(x, rows)),
+            1 => self.continuity.iter().for_each(|t| t.linearize(x, rows)),
+            2 => {
+                if let Some(model) = self.model {
+                    let mut buf: Vec<DistanceSample> = Vec::new();
+                    for t in &self.distance {
+                        t.linearize(x, model, self.min_distance, &mut buf, rows);
+                    }
+                }
+            }
+            _ => {
+                if let Some(robot) = self.robot {
+                    self.tasks.iter().for_each(|t| t.linearize(x, robot, rows));
+                }
+            }
+        }
+    }
+
+    /// The largest row violation at `x` of each of [`FAMILIES`], for diagnostics.
+    fn worst_by_family(&self, x: &[f64]) -> Vec<(&'static str, f64)> {
+        let mut rows = Vec::new();
+        (0..FAMILIES.len())
+            .map(|k| {
+                rows.clear();
+                self.linearize_family(k, x, &mut rows);
+                (FAMILIES[k], rows.iter().map(LinearizedRow::violation).fold(0.0, f64::max))
+            })
+            .collect()
+    }
+}
+
 impl NonlinearProgram for PathProgram<'_> {
     fn num_vars(&self) -> usize {
         self.n_vars
@@ -327,22 +365,8 @@ impl NonlinearProgram for PathProgram<'_> {
     }
 
     fn linearize(&self, x: &[f64], rows: &mut Vec<LinearizedRow>) {
-        for t in &self.bounds {
-            t.linearize(x, rows);
-        }
-        for t in &self.continuity {
-            t.linearize(x, rows);
-        }
-        if let Some(model) = self.model {
-            let mut buf: Vec<DistanceSample> = Vec::new();
-            for t in &self.distance {
-                t.linearize(x, model, self.min_distance, &mut buf, rows);
-            }
-        }
-        if let Some(robot) = self.robot {
-            for t in &self.tasks {
-                t.linearize(x, robot, rows);
-            }
+        for k in 0..FAMILIES.len() {
+            self.linearize_family(k, x, rows);
         }
     }
 
@@ -656,6 +680,9 @@ pub fn refine_path(
         .map(|(k, &v)| x[prog.offsets[k]..prog.offsets[k] + tr.layouts[v].dim()].to_vec())
         .collect();
     let out = verdict(&mut prog, &x, settings, finished);
+    if !out.feasible {
+        tracing::debug!(worst = ?prog.worst_by_family(&x), "refinement infeasible");
+    }
     Refined {
         values,
         solves,

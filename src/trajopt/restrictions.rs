@@ -44,7 +44,8 @@ pub struct Drawn {
 /// The restrictions of the drawn `paths`, reusing `guessed` (the guessed path's restriction
 /// made beside the relaxation) or those `prefetch` made; with `prune`, paths whose chord bound
 /// is above the guessed path's cost are skipped and the guessed path joins the candidates
-/// (whatever was pruned cannot beat it, so the result is never worse than without pruning).
+/// (whatever was pruned cannot beat it, so the result is never worse than without pruning);
+/// without, the guessed path joins them whenever rounding did not draw it.
 pub fn rounded_restrictions(
     inputs: &Inputs,
     paths: Vec<Vec<EdgeId>>,
@@ -65,7 +66,8 @@ pub fn rounded_restrictions(
         (true, None) => ChordBound::new(problem, tr, &Default::default(), cache).map(Arc::new),
     };
     let first = match (&bound, prefetch, &guessed) {
-        (None, _, _) => None,
+        (None, _, Some(r)) => Some(r.edges.clone()),
+        (None, _, None) => guess_path(problem, tr, active),
         (Some(_), Some(p), _) => p.first_guess(),
         (Some(_), None, Some(r)) => Some(r.edges.clone()),
         (Some(_), None, None) => guess_path(problem, tr, active),
@@ -100,7 +102,12 @@ pub fn rounded_restrictions(
             None => kept.push(p),
         }
     }
-    let added_guess = first.filter(|f| upper.is_finite() && !kept.contains(f));
+    // The guessed path joins the candidates: pruned against (when its restriction solved), or
+    // without pruning whenever rounding did not draw it, speculated beside the relaxation or not.
+    let added_guess = match &bound {
+        Some(_) => first.filter(|f| upper.is_finite() && !kept.contains(f)),
+        None => first.filter(|f| !kept.contains(f)),
+    };
     kept.extend(added_guess.clone());
     stats.paths_pruned = pruned.len();
     let restrictions = match prefetch {

@@ -5,6 +5,15 @@
 use super::robot_body::{Frame, RobotBody};
 use nalgebra::{DVector, Rotation3, Vector3};
 
+/// The orientation row `2·sin(θ/2) − 2·sin(tol/2)` for the angle θ (rad) between `target`
+/// and `actual`: about θ − tol, with a gradient of about 1 (`cos tol − cos θ` would vanish with
+/// θ near a small tolerance, and would read a violation of 1e-3 rad as about 1e-6).
+pub fn orientation_row(target: &Rotation3<f64>, actual: &Rotation3<f64>, tol: f64) -> f64 {
+    let err = target.inverse() * actual;
+    let one_minus_cos = (1.0 - (err.matrix().trace() - 1.0) / 2.0).clamp(0.0, 2.0);
+    2.0 * ((one_minus_cos / 2.0).sqrt() - (tol / 2.0).sin())
+}
+
 /// A task-space constraint on one frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaskConstraint {
@@ -41,7 +50,7 @@ impl TaskConstraint {
         self.max_speed.is_some() || self.max_acceleration.is_some()
     }
 
-    /// Appends the rows (≤ 0 when satisfied; m, or 1 − cos for the orientation) at
+    /// Appends the rows (≤ 0 when satisfied; m, rad for the orientation, m/s, m/s²) at
     /// configuration `q` with joint velocity `qd` and acceleration `qdd` (zero if none).
     pub fn rows(
         &self,
@@ -67,9 +76,7 @@ impl TaskConstraint {
             }
         }
         if let Some((target, tol)) = &self.orientation {
-            let err = target.inverse() * x.rotation.to_rotation_matrix();
-            let cos = ((err.matrix().trace() - 1.0) / 2.0).clamp(-1.0, 1.0);
-            out.push(tol.cos() - cos);
+            out.push(orientation_row(target, &x.rotation.to_rotation_matrix(), *tol));
         }
         if let (Some(vmax), Some(v)) = (self.max_speed, motion.velocity) {
             out.push(v.norm() - vmax);
@@ -92,5 +99,28 @@ impl TaskConstraint {
                 (false, false) => f64::NAN,
             }
         }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::orientation_row;
+    use nalgebra::{Rotation3, Vector3};
+
+    #[test]
+    fn the_orientation_row_reads_the_excess_angle_in_radians() {
+        let target = Rotation3::from_euler_angles(0.3, -0.2, 1.1);
+        for (angle, tol) in [(1.1e-3, 1e-3), (0.5, 0.1), (2e-3, 0.0), (5e-4, 1e-3)] {
+            let actual = target * Rotation3::from_axis_angle(&Vector3::y_axis(), angle);
+            let row = orientation_row(&target, &actual, tol);
+            let exact = 2.0 * ((angle / 2.0).sin() - (tol / 2.0).sin());
+            assert!(
+                (row - exact).abs() <= 1e-9 && (row - (angle - tol)).abs() <= 0.02 * (angle - tol).abs(),
+                "{angle} {tol}: {row}"
+            );
+        }
+        // 0.1 mrad over a 1 mrad tolerance is a violation far above the checker's 1e-6.
+        let actual = target * Rotation3::from_axis_angle(&Vector3::x_axis(), 1.1e-3);
+        assert!(orientation_row(&target, &actual, 1e-3) > 9e-5);
     }
 }

@@ -8,7 +8,7 @@
 use crate::geometry::ConvexSet;
 use crate::robot::{fk, PlacedShape, RobotModel, RobotScene};
 use crate::trajopt::{Problem, Trajectory};
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{DVector, Isometry3, Vector3};
 use serde::Serialize;
 
 const PAGE: &str = include_str!("page.html");
@@ -74,6 +74,8 @@ pub struct ViewScene {
     pub tool: Vec<f32>,
     /// The tool point's trace, densely (x, y, z per point).
     pub trace: Vec<f32>,
+    /// Traces of more links' origins (x, y, z per point), such as a mobile base's.
+    pub traces: Vec<Vec<f32>>,
     /// A curve without a robot (x, y, z per point).
     pub curve: Vec<f32>,
     /// Its control points.
@@ -82,6 +84,9 @@ pub struct ViewScene {
     pub marker_radius: f64,
     /// The time plots.
     pub plots: Plots,
+    /// Still poses of the robot, drawn translucent: per pose, x, y, z, qx, qy, qz, qw of every
+    /// body in the order of `bodies`.
+    pub ghosts: Vec<Vec<f32>>,
 }
 
 fn mesh_of(shape: &PlacedShape) -> Mesh {
@@ -196,20 +201,12 @@ pub fn robot_view(
     for &t in &frames {
         let Some(q) = traj.position(t) else { continue };
         let k = fk(&scene.model, q.as_slice());
-        let mut at = 0;
-        for b in &scene.bodies {
-            let pose = pose7(&k.link_poses[b.link]);
-            for _ in &b.shapes {
-                bodies[at].poses.extend(pose);
-                at += 1;
-            }
+        for (body, pose) in bodies.iter_mut().zip(shape_poses(scene, &k.link_poses)) {
+            body.poses.extend(pose);
         }
         push3(&mut tool, &k.link_poses[tool_link].translation.vector);
     }
-    let mut trace = Vec::new();
-    for (p, _) in link_positions(&scene.model, tool_link, traj, 200.0) {
-        push3(&mut trace, &p);
-    }
+    let trace = link_trace(&scene.model, tool_link, traj);
     let obstacles = scene
         .obstacles
         .iter()
@@ -222,6 +219,47 @@ pub fn robot_view(
         .collect();
     let plots = plots(traj, problem, &frames);
     ViewScene { frames, bodies, obstacles, tool, trace, marker_radius: 0.02, plots, ..ViewScene::default() }
+}
+
+/// The dense trace of `link`'s origin along `traj` (x, y, z per point), for [`ViewScene::traces`].
+pub fn link_trace(model: &RobotModel, link: usize, traj: &Trajectory) -> Vec<f32> {
+    let mut out = Vec::new();
+    for (p, _) in link_positions(model, link, traj, 200.0) {
+        push3(&mut out, &p);
+    }
+    out
+}
+
+/// The poses of `scene`'s bodies at each configuration of `configs`, for [`ViewScene::ghosts`].
+pub fn ghost_poses(scene: &RobotScene, configs: &[DVector<f64>]) -> Vec<Vec<f32>> {
+    configs
+        .iter()
+        .map(|q| shape_poses(scene, &fk(&scene.model, q.as_slice()).link_poses).flatten().collect())
+        .collect()
+}
+
+/// The pose of every shape of `scene`'s bodies (in the order of [`ViewScene::bodies`]), from
+/// the links' world poses.
+fn shape_poses<'a>(
+    scene: &'a RobotScene,
+    link_poses: &'a [Isometry3<f64>],
+) -> impl Iterator<Item = [f32; 7]> + 'a {
+    scene.bodies.iter().flat_map(move |b| b.shapes.iter().map(move |_| pose7(&link_poses[b.link])))
+}
+
+/// The Chebyshev centre of every region that `traj` passes through, in the order of the path,
+/// each once (a region shared by several subgraphs too; points and empty regions are left out).
+pub fn visited_region_centres(traj: &Trajectory, problem: &Problem) -> Vec<DVector<f64>> {
+    let mut out: Vec<DVector<f64>> = Vec::new();
+    for s in &traj.segments {
+        let region = problem.subgraphs.get(s.subgraph).and_then(|g| g.regions.get(s.region));
+        if let Some(Ok(Some((c, r)))) = region.map(ConvexSet::chebyshev_center) {
+            if r > 0.0 && !out.iter().any(|o| (o - &c).amax() <= 1e-9) {
+                out.push(c);
+            }
+        }
+    }
+    out
 }
 
 /// The first three coordinates of `q` (missing ones 0).

@@ -16,7 +16,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from rclpy_moveit import fk
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# The node's outputs are reliable and volatile, as RViz's displays subscribe by default.
+OUTPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
 
 def latest(node, msgs, until, timeout=10.0):
@@ -42,11 +43,17 @@ def box(object_id, xyz, size, operation=CollisionObject.ADD):
     return o
 
 
-def check_displays(check, node, plan, start):
-    """`plan`: the PlanTrajectory response just received (the active plan)."""
+def subscribe_displays(node):
+    """Subscribes to the display topics before a plan (they are volatile); (displays, arrays)."""
     displays, arrays = [], []
-    node.create_subscription(DisplayTrajectory, "/display_planned_path", displays.append, LATCHED)
-    node.create_subscription(MarkerArray, "/gcs_planner/markers", arrays.append, LATCHED)
+    node.create_subscription(DisplayTrajectory, "/display_planned_path", displays.append, OUTPUT_QOS)
+    node.create_subscription(MarkerArray, "/gcs_planner/markers", arrays.append, OUTPUT_QOS)
+    return displays, arrays
+
+
+def check_displays(check, node, subs, plan, start):
+    """`subs`: from subscribe_displays; `plan`: the PlanTrajectory response just received."""
+    displays, arrays = subs
     d = latest(node, displays, lambda m: True)
     ok = d is not None and d.model_id == "iiwa14" and len(d.trajectory) == 1 and \
         [list(p.positions) for p in d.trajectory[0].joint_trajectory.points] == \

@@ -41,7 +41,7 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from rclpy_display import check_displays  # noqa: E402
+from rclpy_display import check_displays, subscribe_displays  # noqa: E402
 from rclpy_moveit import check_motion_plan  # noqa: E402
 from rclpy_params import check_parameters, started_with_params  # noqa: E402
 from rclpy_race import immediate_calls, nan_request  # noqa: E402
@@ -139,8 +139,9 @@ def main():
             client = node.create_client(PlanTrajectory, "/gcs_planner/plan")
             received = []
             qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+                             durability=DurabilityPolicy.VOLATILE)
             node.create_subscription(JointTrajectory, "/gcs_planner/trajectory", received.append, qos)
+            displays = subscribe_displays(node)
             check("service visible", client.wait_for_service(timeout_sec=30.0))
             start, goal = q["AS"], q["CS"]
             r = call(node, client, request(start, [goal]), 60.0)
@@ -154,7 +155,7 @@ def main():
                 same = bool(received) and [list(p.positions) for p in received[-1].points] == \
                     [list(p.positions) for p in r.trajectory.points]
                 check("the trajectory topic carries the plan", same, f"{len(received)} message(s)")
-                check_displays(check, node, r, start)
+                check_displays(check, node, displays, r, start)
             tour = [q[k] for k in ("TS", "CS", "LB", "RB", "AS")]
             r = call(node, client, request(start, tour), 90.0)
             check("tour answered", r is not None)

@@ -7,7 +7,7 @@ use crate::trajopt::robot_setup::RobotSetup;
 use crate::trajopt::trajectory::{Segment, Trajectory};
 use nalgebra::DVector;
 
-/// Tolerance of task-space rows (m; 1 − cos for orientations).
+/// Tolerance of task-space rows (m, rad, m/s, m/s²).
 pub const TASK_TOL: f64 = 1e-6;
 
 impl Checker<'_> {

@@ -54,7 +54,7 @@ impl DerivativeBoundTerm {
                 let e = l.derivative_cp(self.order, i, j, 1.0);
                 let ev = e.eval(x);
                 let (lb, ub) = (self.bounds.lb[j], self.bounds.ub[j]);
-                let s = 1.0 / (href_n * lb.abs().max(ub.abs()).max(1e-12));
+                let s = 1.0 / (href_n * self.bounds.scale(j));
                 // e − ub·hᴺ ≤ 0   and   lb·hᴺ − e ≤ 0.
                 for (sign, bound) in [(1.0, ub), (-1.0, lb)] {
                     if !bound.is_finite() {
