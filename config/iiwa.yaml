@@ -33,3 +33,4 @@ obstacles:
   latency_s: 1.0                              # a replan starts this far ahead on the trajectory, s
   stop_latency_s: 0.1                         # a stop starts at least this far ahead, s
   coalesce_s: 0.05                            # obstacle updates are handled at most once per 50 ms
+  learn_after_s: 5.0                          # obstacles unchanged this long are carved into the regions, s (0 never)

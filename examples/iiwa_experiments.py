@@ -11,6 +11,8 @@ Builds problem files from tests/data/benchmarks/iiwa_tour_{gcs,ngcs}.json with a
   fallen_bin      NGCS tour with a box (a fallen bin) that the regions don't know, placed on the
                   NGCS tour's path in leg 4, + minimum distance 0.01 m (thesis 4.3.2)
   fallen_bin_free the same scene without minimum-distance constraints (what the regions alone do)
+  fallen_bin_learned  the regions after they learned the bin (`gcs-planner regions carve`, as the
+                  node does for an obstacle that stays), no minimum-distance constraints
   task_goal_ik    right bin -> above the shelf (gripper at (0.75, 0, 0.9)), planned to an IK
                   solution of position and orientation (thesis 4.3.1, Figure 4.6b)
   task_goal_joint the same goal as a task-space position constraint planned jointly (4.6c)
@@ -59,7 +61,7 @@ def run(name, problem, out_dir):
         for r in rows[1:]:
             for k, i in enumerate(cols[:7]):
                 peak = max(peak, abs(float(r[i])) / ACC[k])
-    m = t.get("check", {}).get("metrics", {})
+    m = (t.get("check") or {}).get("metrics", {})
     return {
         "name": name,
         "status": t.get("status", "error: " + p.stderr.strip()[:120]),
@@ -68,7 +70,7 @@ def run(name, problem, out_dir):
         "peak_acc_ratio": peak,
         "clearance_1ms_m": m.get("min_robot_distance_m"),
         "clearance_samples_m": m.get("min_robot_distance_at_samples_m"),
-        "check": t.get("check", {}).get("passed"),
+        "check": (t.get("check") or {}).get("passed"),
         "traj": out,
     }
 
@@ -87,6 +89,38 @@ def gripper_position(traj, t_query):
                                   "--q=" + ",".join(map(str, q))], capture_output=True, text=True, check=True)
             return json.loads(out.stdout)["frames"]["gripper_body"]["xyz"], seg
     raise SystemExit(f"t={t_query} outside the trajectory")
+
+
+def carved_problem(problem, scene, margin, out_dir):
+    """`problem` with every region replaced by its pieces after the scene's fallen bin is carved
+    out of config/iiwa_regions.json (`gcs-planner regions carve`, margin in m)."""
+    regions = os.path.join(REPO, "config", "iiwa_regions.json")
+    carved = os.path.join(out_dir, "regions_learned.json")
+    # The tour's start and goals stay in regions (the node keeps those of its recent plans).
+    keep = ["--keep=" + ",".join(map(str, r["point"])) for sg in problem["subgraphs"] for r in sg["regions"] if "point" in r]
+    p = subprocess.run([BIN, "regions", "carve", regions, "--urdf", os.path.join(REPO, "urdf", "iiwa14.urdf"),
+                        "--scene", scene, "--only", "fallen_bin", "--margin", str(margin), "--out", carved] + keep,
+                       capture_output=True, text=True, check=True)
+    print(p.stdout, file=sys.stderr)
+    before = json.load(open(regions))["regions"]
+    after = json.load(open(carved))["regions"]
+    pieces = {r["name"]: [{"A": q["A"], "b": q["b"]} for q in after
+                          if q["name"] == r["name"] or q["name"].startswith(r["name"] + "/")] for r in before}
+
+    def name_of(region):
+        for r in before:
+            if len(r["b"]) == len(region["b"]) and all(abs(x - y) < 1e-9 for x, y in zip(r["b"], region["b"])):
+                return r["name"]
+        return None
+
+    out = json.loads(json.dumps(problem))
+    for sg in out["subgraphs"]:
+        new = []
+        for region in sg["regions"]:
+            name = name_of(region) if "A" in region else None
+            new.extend(pieces[name] if name else [region])
+        sg["regions"] = new
+    return out
 
 
 def main():
@@ -128,6 +162,9 @@ def main():
         print(f"fallen bin at {[round(v, 3) for v in (p[0], p[1], p[2] - 0.06)]} (t = {t_mid:.2f} s of tour_ngcs)", file=sys.stderr)
         results.append(run("fallen_bin_free", {**ngcs, "robot": robot(fallen)}, out_dir))
         results.append(run("fallen_bin", {**ngcs, "robot": robot(fallen, 0.01)}, out_dir))
+        if want("fallen_bin_learned"):
+            learned = carved_problem(ngcs, fallen, 0.01 * 1.05, out_dir)
+            results.append(run("fallen_bin_learned", {**learned, "robot": robot(fallen)}, out_dir))
     milestones = json.load(open(os.path.join(BENCH, "..", "iiwa", "milestones.json")))["milestones_iris_seeds"]
     for name, goal in [("task_goal_ik", "ik"), ("task_goal_joint", "task")]:
         if not want(name):

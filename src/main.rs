@@ -156,6 +156,7 @@ fn main() -> ExitCode {
         Command::Regions(cli::regions::RegionsCommand::Build(a)) => cli::regions::build(&a),
         Command::Regions(cli::regions::RegionsCommand::Check(a)) => cli::regions::check(&a),
         Command::Regions(cli::regions::RegionsCommand::Show(a)) => cli::regions::show(&a),
+        Command::Regions(cli::regions::RegionsCommand::Carve(a)) => cli::regions_carve::run(&a),
     };
     ExitCode::from(code)
 }

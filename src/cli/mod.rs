@@ -5,6 +5,7 @@ pub mod check;
 pub mod node;
 pub mod plan;
 pub mod regions;
+pub mod regions_carve;
 mod regions_svg;
 pub mod retime;
 pub mod robot;

@@ -1,4 +1,4 @@
-//! `gcs-planner regions build|check|show`: the region graph from the command line.
+//! `gcs-planner regions build|check|show|carve`: the region graph from the command line.
 
 use gcs_planner::geometry::HPolytope;
 use gcs_planner::regions::cache::{read_cache, CACHE_FORMAT};
@@ -21,6 +21,9 @@ pub enum RegionsCommand {
     Check(CheckArgs),
     /// Draw a 2-D slice of regions into an SVG file.
     Show(ShowArgs),
+    /// Carve a scene's obstacles out of regions: the regions they reach are regrown inside
+    /// themselves.
+    Carve(super::regions_carve::CarveArgs),
 }
 
 /// Arguments of `regions build`.

@@ -7,6 +7,8 @@
 //! - [`ellipsoid`]: the maximum-volume inscribed ellipsoid of an H-polytope (SOC program).
 //! - [`sampling`]: seeded hit-and-run sampling in a polytope, in parallel chains.
 //! - [`seeding`]: hand seeds, then coverage-driven automatic seeds.
+//! - [`carve`]: new obstacles carved out of a region graph (the regions they reach regrown
+//!   inside themselves).
 //! - [`graph`]: regions + adjacency, lookup of the region holding a configuration, growth
 //!   on demand.
 //! - [`config`] and [`cache`]: the build configuration (YAML) and the versioned on-disk cache
@@ -15,6 +17,7 @@
 //! Depends on [`crate::geometry`], [`crate::conic`] and [`crate::robot`] only.
 
 pub mod cache;
+pub mod carve;
 pub mod config;
 pub mod ellipsoid;
 mod error;

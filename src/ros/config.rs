@@ -59,6 +59,10 @@ pub struct ObstacleSettings {
     /// checks (default: with `regions_build`, whose regions are only probabilistically free;
     /// not with `regions_file`).
     pub scene_obstacles: bool,
+    /// Reported obstacles that stay this long without a change are carved into the region
+    /// graph in the background, so that later plans need no distance rows to them (s, default
+    /// 5.0; 0 never).
+    pub learn_after_s: f64,
 }
 
 impl Default for ObstacleSettings {
@@ -73,6 +77,7 @@ impl Default for ObstacleSettings {
             coalesce_s: 0.05,
             stop_latency_s: 0.1,
             scene_obstacles: false,
+            learn_after_s: 5.0,
         }
     }
 }
@@ -89,6 +94,7 @@ struct ObstacleFile {
     coalesce_s: Option<f64>,
     stop_latency_s: Option<f64>,
     scene_obstacles: Option<bool>,
+    learn_after_s: Option<f64>,
 }
 
 /// Which request/reply framing of ROS 2 services to speak (ros2-client's service mappings).
@@ -362,7 +368,8 @@ impl NodeConfig {
         positive("obstacles.check_dt_s", o.check_dt_s)?;
         non_negative("obstacles.latency_s", o.latency_s)?;
         non_negative("obstacles.coalesce_s", o.coalesce_s)?;
-        non_negative("obstacles.stop_latency_s", o.stop_latency_s)
+        non_negative("obstacles.stop_latency_s", o.stop_latency_s)?;
+        non_negative("obstacles.learn_after_s", o.learn_after_s)
     }
 }
 
@@ -413,6 +420,7 @@ pub fn read_config(path: &Path) -> Result<NodeConfig, FileError> {
         coalesce_s: of.coalesce_s.unwrap_or(od.coalesce_s),
         stop_latency_s: of.stop_latency_s.unwrap_or(od.stop_latency_s),
         scene_obstacles: of.scene_obstacles.unwrap_or(matches!(regions, RegionSource::Build(_))),
+        learn_after_s: of.learn_after_s.unwrap_or(od.learn_after_s),
     };
     let mut static_transforms = BTreeMap::new();
     for (frame, p) in &f.static_transforms {

@@ -32,6 +32,9 @@ pub struct PlanContext {
     /// The clearance (m) a trajectory among reported obstacles keeps at 1 ms samples
     /// (`obstacles.min_distance_m`).
     pub min_distance_m: f64,
+    /// The robot among every obstacle, which trajectories are checked against (the problem's
+    /// rows may leave out obstacles that the regions learned).
+    pub checked: Option<Arc<RobotSetup>>,
 }
 
 /// Trajectories among obstacles keep `min_distance_m` at samples this far apart (s).
@@ -101,7 +104,7 @@ pub fn plan_problem(
     let duration = result.trajectory.as_ref().map_or(0.0, |t| t.duration());
     let period = ctx.period_s.max(duration / ctx.max_points as f64);
     let mut response = response_for_result(req, &result, problem, &ctx.limits.names, period, header);
-    let too_close = match (&result.trajectory, &problem.robot) {
+    let too_close = match (&result.trajectory, ctx.checked.as_ref().or(problem.robot.as_ref())) {
         (Some(t), Some(setup)) if response.error_code == error_codes::SUCCESS => {
             clearance_failure(t, setup, ctx.min_distance_m)
         }
@@ -116,4 +119,28 @@ pub fn plan_problem(
     }
     let trajectory = if response.error_code == error_codes::SUCCESS { result.trajectory } else { None };
     Planned { response, trajectory }
+}
+
+/// Plans `problem`; when that fails and there is a `fallback` (the request on the configured
+/// regions with rows to every obstacle), plans the fallback. The planning time reported is
+/// the sum.
+pub fn plan_or_fall_back(
+    req: &PlanTrajectoryRequest,
+    problem: &Problem,
+    fallback: Option<&Problem>,
+    ctx: &PlanContext,
+    header: Header,
+) -> Planned {
+    let first = plan_problem(req, problem, ctx, header.clone());
+    let Some(fallback) = fallback.filter(|_| first.trajectory.is_none()) else {
+        return first;
+    };
+    tracing::info!(
+        request = req.request_id.as_str(),
+        "the plan on the learned regions failed ({}); planning on the configured ones",
+        first.response.message
+    );
+    let mut second = plan_problem(req, fallback, ctx, header);
+    second.response.planning_time += first.response.planning_time;
+    second
 }

@@ -7,6 +7,7 @@ pub mod files;
 pub mod grower;
 pub mod jobs;
 pub mod joints;
+pub mod learn;
 pub mod motion_plan;
 pub mod moveit_msgs;
 pub mod msgs;

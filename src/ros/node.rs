@@ -8,7 +8,8 @@
 use super::config::{Mapping, NodeConfig, RegionSource};
 use super::display::display_trajectory;
 use super::grower::Grower;
-use super::jobs::{build_problem, outside_points, plan_problem, PlanContext, Planned};
+use super::jobs::{build_problem, outside_points, plan_or_fall_back, plan_problem, PlanContext, Planned};
+use super::learn::Learning;
 use super::motion_plan::{motion_response, refusal};
 use super::moveit_msgs::DisplayTrajectory;
 use super::moveit_msgs::{GetMotionPlanRequest, GetMotionPlanResponse};
@@ -197,6 +198,8 @@ enum Done {
     },
     /// A watch of plan `plan_id` (answering the obstacle update at `update`).
     Watch { plan_id: u64, watch: Box<Watch>, update: Option<Instant> },
+    /// The objects of key `key` carved into the regions.
+    Learned { key: u64, result: Learning },
 }
 
 async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
@@ -397,7 +400,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                 match done {
                     Done::Plan { caller, req, planned, received, regions } => {
                         if let Some(r) = regions {
-                            state.regions = r;
+                            state.rebase_regions(r);
                         }
                         let resp = planned.response;
                         info!(
@@ -423,6 +426,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                         handle_watch(&mut state, plan_id, *watch, update, &publish_traj);
                         markers_due.set(true);
                     }
+                    Done::Learned { key, result } => state.learned(key, result),
                 }
                 publish_status(&state);
             },
@@ -436,7 +440,9 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                         state.checks += 1;
                         let (setup, settings, latest) = (state.setup.clone(), live.obstacles.clone(), state.latest.clone());
                         let update = state.last_update;
+                        let busy = state.busy.guard();
                         let job = tokio::task::spawn_blocking(move || {
+                            let _busy = busy;
                             let w = watch(&plan, setup.as_ref(), &ctx, &settings, latest.as_ref(), Instant::now());
                             Done::Watch { plan_id: plan.id, watch: Box::new(w), update }
                         });
@@ -446,6 +452,12 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                 }
             },
             _ = tick.tick() => {
+                if let Some(job) = state.learn_job(&live, Instant::now()) {
+                    pending.push(tokio::task::spawn_blocking(move || {
+                        let (key, result) = job();
+                        Done::Learned { key, result }
+                    }));
+                }
                 publish_status(&state);
                 if markers_of.get() != Some(state.obstacle_version()) {
                     markers_due.set(true);
@@ -476,8 +488,11 @@ fn accept(
     state.refresh_setup();
     match (state.prepare(&req, live), state.context(live)) {
         (Ok(problem), Some(ctx)) => {
+            let fallback = state.prepare_fallback(&req, live);
+            let busy = state.busy.guard();
             pending.push(tokio::task::spawn_blocking(move || {
-                let planned = plan_problem(&req, &problem, &ctx, Header::default());
+                let _busy = busy;
+                let planned = plan_or_fall_back(&req, &problem, fallback.as_ref(), &ctx, Header::default());
                 Done::Plan { caller, req: Box::new(req), planned: Box::new(planned), received, regions: None }
             }));
             None
@@ -489,7 +504,9 @@ fn accept(
                 && !outside_points(&req, &ctx, state.latest.as_ref()).is_empty() =>
         {
             let (grower, latest, setup) = (state.grower.clone(), state.latest.clone(), state.setup.clone());
+            let busy = state.busy.guard();
             pending.push(tokio::task::spawn_blocking(move || {
+                let _busy = busy;
                 grow_and_plan(caller, req, ctx, grower, latest, setup, received)
             }));
             None

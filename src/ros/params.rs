@@ -473,6 +473,12 @@ pub static SPECS: &[Spec] = &[
         NON_NEGATIVE,
         obstacles.stop_latency_s
     ),
+    double_field!(
+        "obstacles.learn_after_s",
+        "obstacles that stay this long unchanged are carved into the region graph (s; 0 never)",
+        NON_NEGATIVE,
+        obstacles.learn_after_s
+    ),
     Spec {
         name: "obstacles.scene_obstacles",
         description: "the scene file's obstacles join the reported ones in the distance rows and checks",

@@ -6,13 +6,14 @@ use super::display::{markers, tool_trace, MarkerScene};
 use super::grower::Grower;
 use super::jobs::{build_problem, PlanContext};
 use super::joints::{joint_limits_from_urdf, JointLimits};
+use super::learn::{carve_regions, objects_key, Busy, Learner, Learning};
 use super::motion_plan::{plan_request, MotionContext};
 use super::moveit_msgs::MotionPlanRequest;
 use super::msgs::{error_codes, JointState, PlanTrajectoryRequest, PlanTrajectoryResponse, StringMsg};
 use super::objects::WorldObjects;
 use super::regions::RegionSet;
 use super::replan::ActivePlan;
-use super::request::Rejection;
+use super::request::{point_goals, Rejection};
 use super::response::error_response;
 use super::scene_msgs::CollisionObject;
 use super::viz_msgs::MarkerArray;
@@ -33,8 +34,17 @@ pub struct State {
     pub limits: Option<JointLimits>,
     /// The latest `/joint_states`.
     pub latest: Option<JointState>,
-    /// The region graph.
+    /// The region graph plans use: the configured one, or the one that learned the objects.
     pub regions: Arc<RegionSet>,
+    /// The configured region graph and the ones learned from object sets.
+    pub learner: Learner,
+    /// Plan and watch jobs running (a carve waits for them).
+    pub busy: Busy,
+    /// The key of the objects `setup` holds (None: no objects) and since when they are these.
+    objects_key: (Option<u64>, Instant),
+    /// The robot among the obstacles that plans keep rows to: `setup`, or without the
+    /// objects when `regions` learned them.
+    pub plan_setup: Option<Arc<RobotSetup>>,
     /// With `regions_build`: grows regions at starts and goals no region holds.
     pub grower: Option<Arc<std::sync::Mutex<Grower>>>,
     /// The configured attachments (scene file without its obstacles).
@@ -79,7 +89,11 @@ impl State {
         State {
             limits: None,
             latest: None,
+            learner: Learner::new(Arc::new(regions.clone())),
+            busy: Busy::default(),
             regions: Arc::new(regions),
+            objects_key: (None, Instant::now()),
+            plan_setup: None,
             grower: None,
             attachments,
             world: None,
@@ -116,6 +130,7 @@ impl State {
             "ready": self.limits.is_some(),
             "robot": robot,
             "regions": self.regions.regions.len(),
+            "regions_learned": self.regions_learned(),
             "served": self.served,
             "last_error": self.last_error,
             "collision_model": self.world.is_some(),
@@ -170,6 +185,9 @@ impl State {
                     warn!("{}", self.last_error);
                 }
                 self.world = Some(w);
+                // Graphs learned with another robot model no longer hold.
+                let base = self.learner.base().clone();
+                self.rebase_regions(base);
                 self.mark_changed();
                 for m in std::mem::take(&mut self.pending_objects) {
                     self.apply_object(&m);
@@ -261,10 +279,98 @@ impl State {
             Ok(s) => {
                 self.setup = s;
                 self.versions.1 = self.versions.0;
+                let key = objects_key(&world.objects.obstacles());
+                if key != self.objects_key.0 {
+                    self.objects_key = (key, Instant::now());
+                }
+                self.follow_objects();
             }
             Err(e) => {
                 // The shapes were checked one by one; a scene that still fails keeps the old one.
                 self.last_error = format!("obstacles: {e}; the previous obstacle set is kept");
+                warn!("{}", self.last_error);
+            }
+        }
+    }
+
+    /// True when the region graph plans use learned the current objects.
+    pub fn regions_learned(&self) -> bool {
+        self.learner.graph(self.objects_key.0).1
+    }
+
+    /// Takes the region graph of the current objects (learned, or the configured one) and the
+    /// rows plans keep.
+    fn follow_objects(&mut self) {
+        let (regions, learned) = self.learner.graph(self.objects_key.0);
+        self.regions = regions;
+        self.plan_setup = self.setup.clone();
+        if !learned {
+            return;
+        }
+        match self.world.as_ref().map(|w| w.static_setup()) {
+            Some(Ok(s)) => self.plan_setup = s,
+            Some(Err(e)) => warn!("the static obstacles: {e}; plans keep rows to every obstacle"),
+            None => {}
+        }
+    }
+
+    /// Takes new configured regions (grown for a request); learning starts over from them.
+    pub fn rebase_regions(&mut self, regions: Arc<RegionSet>) {
+        self.learner.rebase(regions);
+        self.follow_objects();
+    }
+
+    /// The carve of the current objects, when they stayed unchanged for `learn_after_s`: a
+    /// blocking job that returns their key and the learned graph.
+    pub fn learn_job(
+        &mut self,
+        cfg: &NodeConfig,
+        now: Instant,
+    ) -> Option<impl FnOnce() -> (u64, Learning) + Send + 'static> {
+        self.refresh_setup();
+        let (key, since) = self.objects_key;
+        let quiet_s = now.saturating_duration_since(since).as_secs_f64();
+        if self.changed_at.is_some() || !self.learner.due(key, quiet_s, cfg.obstacles.learn_after_s) {
+            return None;
+        }
+        let key = key?;
+        let base = self.learner.base().clone();
+        let anchors = self.learner.anchors().to_vec();
+        let busy = self.busy.clone();
+        let made = self.world.as_ref()?.objects_scene();
+        self.learner.started(key);
+        info!(
+            objects = self.world.as_ref().map_or(0, |w| w.objects.len()),
+            "carving the objects into the regions"
+        );
+        Some(move || {
+            (key, made.and_then(|(scene, margin)| carve_regions(&base, &scene, margin, &anchors, &busy)))
+        })
+    }
+
+    /// Takes a finished carve of the objects `key`: swapped in when they are still the
+    /// current ones.
+    pub fn learned(&mut self, key: u64, result: Learning) {
+        match result {
+            Ok((set, s)) => {
+                self.learner.finished(key, Some(Arc::new(set)));
+                let current = self.objects_key.0 == Some(key);
+                self.set_event(format!(
+                    "regions learned the objects: {} of {} regions cut, {} now, in {:.2} s{}{}",
+                    s.cut,
+                    s.regions.0,
+                    s.regions.1,
+                    s.secs,
+                    if s.certified { "" } else { " (some pieces not certified)" },
+                    if current { "" } else { "; the objects changed since, kept for later" }
+                ));
+                if current {
+                    self.follow_objects();
+                }
+            }
+            Err(e) => {
+                self.learner.finished(key, None);
+                self.last_error = format!("the regions could not learn the objects: {e}");
                 warn!("{}", self.last_error);
             }
         }
@@ -275,6 +381,7 @@ impl State {
         Some(PlanContext {
             limits: self.limits.clone()?,
             regions: self.regions.clone(),
+            checked: self.setup.clone(),
             defaults: cfg.planner.clone(),
             period_s: cfg.trajectory_period_s,
             max_points: cfg.trajectory_max_points,
@@ -295,7 +402,30 @@ impl State {
                 "no robot description yet".into(),
             )));
         };
-        build_problem(req, &ctx, self.latest.as_ref(), self.setup.as_ref())
+        match build_problem(req, &ctx, self.latest.as_ref(), self.plan_setup.as_ref()) {
+            Err(_) if self.regions_learned() => self.fallback_problem(req, cfg).ok_or_else(|| {
+                Box::new(error_response(req, error_codes::FAILURE, "no robot description yet".into()))
+            })?,
+            r => r,
+        }
+    }
+
+    /// With learned regions: the request on the configured regions with rows to every
+    /// obstacle (what a plan on the learned ones falls back to); `None` otherwise.
+    pub fn prepare_fallback(&self, req: &PlanTrajectoryRequest, cfg: &NodeConfig) -> Option<Problem> {
+        if !self.regions_learned() {
+            return None;
+        }
+        self.fallback_problem(req, cfg)?.ok()
+    }
+
+    fn fallback_problem(
+        &self,
+        req: &PlanTrajectoryRequest,
+        cfg: &NodeConfig,
+    ) -> Option<Result<Problem, Box<PlanTrajectoryResponse>>> {
+        let ctx = PlanContext { regions: self.learner.base().clone(), ..self.context(cfg)? };
+        Some(build_problem(req, &ctx, self.latest.as_ref(), self.setup.as_ref()))
     }
 
     /// The node's request for MoveIt's `req` in planning group `group`, or why it cannot be
@@ -329,6 +459,10 @@ impl State {
         replans: u32,
     ) -> u64 {
         self.next_id += 1;
+        // Its start and goals stay in regions when obstacles are carved out of them.
+        let start = trajectory.position(trajectory.start_time());
+        let goals = self.limits.as_ref().and_then(|l| point_goals(&request, l).ok()).unwrap_or_default();
+        self.learner.remember(start.into_iter().chain(goals));
         let names = self.limits.as_ref().map(|l| l.names.clone()).unwrap_or_default();
         self.active =
             Some(ActivePlan { id: self.next_id, request, names, trajectory, origin, safe: true, replans });

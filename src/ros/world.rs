@@ -131,11 +131,32 @@ impl CollisionWorld {
     /// The robot among the reported objects (and the scene's obstacles, when kept) with
     /// their minimum distance; `None` without any (the regions alone then).
     pub fn setup(&self) -> Result<Option<Arc<RobotSetup>>, String> {
-        if self.objects.is_empty() && self.scene.obstacles.is_empty() {
+        self.setup_of(true)
+    }
+
+    /// The robot among the scene's obstacles when they are kept, without the reported
+    /// objects (what plans on regions that learned every object need rows to).
+    pub fn static_setup(&self) -> Result<Option<Arc<RobotSetup>>, String> {
+        self.setup_of(false)
+    }
+
+    /// The robot among the reported objects alone (no static obstacles) and the clearance
+    /// regions keep from them (m): what carving regions checks.
+    pub fn objects_scene(&self) -> Result<(RobotScene, f64), String> {
+        let mut scene = self.scene.clone();
+        scene.obstacles = self.objects.obstacles();
+        let robot = RobotScene::new(self.model.clone(), &scene, &self.meshes).map_err(|e| e.to_string())?;
+        Ok((robot, self.min_distance_m * PLAN_MARGIN))
+    }
+
+    fn setup_of(&self, objects: bool) -> Result<Option<Arc<RobotSetup>>, String> {
+        if (!objects || self.objects.is_empty()) && self.scene.obstacles.is_empty() {
             return Ok(None);
         }
         let mut scene = self.scene.clone();
-        scene.obstacles.extend(self.objects.obstacles());
+        if objects {
+            scene.obstacles.extend(self.objects.obstacles());
+        }
         let robot = RobotScene::new(self.model.clone(), &scene, &self.meshes).map_err(|e| e.to_string())?;
         Ok(Some(Arc::new(RobotSetup {
             // Planned to 5 % more at the samples, so that min_distance holds between them too
