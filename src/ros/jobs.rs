@@ -123,17 +123,17 @@ pub fn plan_problem(
 
 /// Plans `problem`; when that fails and there is a `fallback` (the request on the configured
 /// regions with rows to every obstacle), plans the fallback. The planning time reported is
-/// the sum.
+/// the sum; true when the fallback was planned.
 pub fn plan_or_fall_back(
     req: &PlanTrajectoryRequest,
     problem: &Problem,
     fallback: Option<&Problem>,
     ctx: &PlanContext,
     header: Header,
-) -> Planned {
+) -> (Planned, bool) {
     let first = plan_problem(req, problem, ctx, header.clone());
     let Some(fallback) = fallback.filter(|_| first.trajectory.is_none()) else {
-        return first;
+        return (first, false);
     };
     tracing::info!(
         request = req.request_id.as_str(),
@@ -142,5 +142,5 @@ pub fn plan_or_fall_back(
     );
     let mut second = plan_problem(req, fallback, ctx, header);
     second.response.planning_time += first.response.planning_time;
-    second
+    (second, true)
 }

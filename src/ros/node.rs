@@ -195,6 +195,8 @@ enum Done {
         received: Instant,
         /// The regions after growing some for the request.
         regions: Option<std::sync::Arc<super::regions::RegionSet>>,
+        /// The regions it was planned on.
+        planned_on: std::sync::Arc<super::regions::RegionSet>,
     },
     /// A watch of plan `plan_id` (answering the obstacle update at `update`).
     Watch { plan_id: u64, watch: Box<Watch>, update: Option<Instant> },
@@ -398,7 +400,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                     continue;
                 };
                 match done {
-                    Done::Plan { caller, req, planned, received, regions } => {
+                    Done::Plan { caller, req, planned, received, regions, planned_on } => {
                         if let Some(r) = regions {
                             state.rebase_regions(r);
                         }
@@ -412,7 +414,7 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                         );
                         if let Some(traj) = planned.trajectory {
                             publish_traj(resp.trajectory.clone(), &state.model_id());
-                            state.activate(*req, traj, Instant::now(), 0);
+                            state.activate_on(*req, traj, Instant::now(), 0, planned_on);
                             state.last_closest = None;
                             publish_markers(&state, &live.tool_link);
                         } else {
@@ -435,7 +437,9 @@ async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
                     publish_markers(&state, &live.tool_link);
                 }
                 if !state.watching && state.settle(live.obstacles.coalesce_s, Instant::now()) {
-                    if let (Some(plan), Some(ctx)) = (state.active.clone(), state.context(&live)) {
+                    if let (Some(plan), Some(mut ctx)) = (state.active.clone(), state.context(&live)) {
+                        // Replans keep to the graph the plan's region indices are into.
+                        ctx.regions = plan.regions.clone();
                         state.watching = true;
                         state.checks += 1;
                         let (setup, settings, latest) = (state.setup.clone(), live.obstacles.clone(), state.latest.clone());
@@ -490,10 +494,20 @@ fn accept(
         (Ok(problem), Some(ctx)) => {
             let fallback = state.prepare_fallback(&req, live);
             let busy = state.busy.guard();
+            let (current, base) = (state.regions.clone(), state.learner.base().clone());
             pending.push(tokio::task::spawn_blocking(move || {
                 let _busy = busy;
-                let planned = plan_or_fall_back(&req, &problem, fallback.as_ref(), &ctx, Header::default());
-                Done::Plan { caller, req: Box::new(req), planned: Box::new(planned), received, regions: None }
+                let (planned, fell_back) =
+                    plan_or_fall_back(&req, &problem, fallback.as_ref(), &ctx, Header::default());
+                let planned_on = if fell_back { base } else { current };
+                Done::Plan {
+                    caller,
+                    req: Box::new(req),
+                    planned: Box::new(planned),
+                    received,
+                    regions: None,
+                    planned_on,
+                }
             }));
             None
         }
@@ -559,7 +573,8 @@ fn grow_and_plan(
         }
         None => (fail("no region holds a start or goal".into()), None),
     };
-    Done::Plan { caller, req: Box::new(req), planned: Box::new(planned), received, regions }
+    let planned_on = regions.clone().unwrap_or(ctx.regions);
+    Done::Plan { caller, req: Box::new(req), planned: Box::new(planned), received, regions, planned_on }
 }
 
 /// Acts on a finished watch of plan `plan_id`.
@@ -613,7 +628,8 @@ fn handle_watch(
             publish(msg, &model_id);
             let latency = update.map_or(0.0, |u| u.elapsed().as_secs_f64());
             let late = Instant::now().saturating_duration_since(origin).as_secs_f64();
-            let id = state.activate(*request, traj, origin, replans);
+            let regions = active.regions.clone();
+            let id = state.activate_on(*request, traj, origin, replans, regions);
             state.set_event(format!(
                 "replanned: plan {plan_id} came within {:.4} m of an obstacle at t = {:.3} s; plan {id} starts at its t = {from_s:.3} s; \
                  solve {:.3} s, {latency:.3} s after the update{}",
@@ -630,7 +646,8 @@ fn handle_watch(
             message.header.stamp = wall_time_at(origin);
             publish(*message, &model_id);
             let latency = update.map_or(0.0, |u| u.elapsed().as_secs_f64());
-            let id = state.activate(request, trajectory, origin, replans);
+            let regions = active.regions.clone();
+            let id = state.activate_on(request, trajectory, origin, replans, regions);
             let e = format!(
                 "unsafe: plan {plan_id} comes within {:.4} m of an obstacle at t = {:.3} s and could not be replanned: {why}; \
                  stopped: plan {id} leaves it at its t = {from_s:.3} s and is at rest at its t = {rest_at_s:.3} s, {latency:.3} s after the update",

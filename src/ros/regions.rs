@@ -8,7 +8,7 @@ use serde::Deserialize;
 use std::path::Path;
 
 /// Named convex regions in the joint space of `joint_order` (rad or m).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct RegionSet {
     /// Joint order of the coordinates.
     pub joint_order: Vec<String>,

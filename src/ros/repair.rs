@@ -150,6 +150,7 @@ mod tests {
             },
             origin: Instant::now(),
             safe: true,
+            regions: Default::default(),
             replans: 0,
         }
     }

@@ -25,6 +25,9 @@ pub struct ActivePlan {
     pub safe: bool,
     /// Replans so far in its chain.
     pub replans: u32,
+    /// The region graph it was planned on (its segments' region indices are into it), which
+    /// its replans use.
+    pub regions: std::sync::Arc<super::regions::RegionSet>,
 }
 
 /// The closest approach of a trajectory to the obstacles over a stretch of time.
@@ -140,6 +143,7 @@ mod tests {
             trajectory: Trajectory { segments: vec![line(0.0, 1.0, 0.0, 1), line(1.0, 2.0, 1.0, 2)] },
             origin: Instant::now(),
             safe: true,
+            regions: Default::default(),
             replans: 0,
         };
         let r = replan_request(&plan, 0.5, None).expect("a request");

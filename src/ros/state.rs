@@ -450,7 +450,7 @@ impl State {
         plan_request(req, &ctx)
     }
 
-    /// Makes a solved plan the active one.
+    /// Makes a solved plan the active one (planned on the current regions).
     pub fn activate(
         &mut self,
         request: PlanTrajectoryRequest,
@@ -458,14 +458,35 @@ impl State {
         origin: Instant,
         replans: u32,
     ) -> u64 {
+        let regions = self.regions.clone();
+        self.activate_on(request, trajectory, origin, replans, regions)
+    }
+
+    /// Makes a solved plan, planned on `regions`, the active one.
+    pub fn activate_on(
+        &mut self,
+        request: PlanTrajectoryRequest,
+        trajectory: crate::trajopt::Trajectory,
+        origin: Instant,
+        replans: u32,
+        regions: Arc<RegionSet>,
+    ) -> u64 {
         self.next_id += 1;
         // Its start and goals stay in regions when obstacles are carved out of them.
         let start = trajectory.position(trajectory.start_time());
         let goals = self.limits.as_ref().and_then(|l| point_goals(&request, l).ok()).unwrap_or_default();
         self.learner.remember(start.into_iter().chain(goals));
         let names = self.limits.as_ref().map(|l| l.names.clone()).unwrap_or_default();
-        self.active =
-            Some(ActivePlan { id: self.next_id, request, names, trajectory, origin, safe: true, replans });
+        self.active = Some(ActivePlan {
+            id: self.next_id,
+            request,
+            names,
+            trajectory,
+            origin,
+            safe: true,
+            replans,
+            regions,
+        });
         // Obstacles may have changed while it was planned: check it once.
         if self.world.as_ref().is_some_and(|w| !w.objects.is_empty()) {
             self.changed_at.get_or_insert(Instant::now());
