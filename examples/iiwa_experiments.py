@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The thesis's manipulation experiments (4.3) on the bundled iiwa + shelves scene.
 
-Usage: python3 examples/iiwa_experiments.py [--out DIR] [--only NAME ...]
+Usage: python3 examples/iiwa_experiments.py [--out DIR] [--only NAME ...] [--reps N]
 
 Builds problem files from tests/data/benchmarks/iiwa_tour_{gcs,ngcs}.json with a `robot` section
 (urdf/iiwa14.urdf, config/iiwa_scene.json) and runs `target/release/gcs-planner plan` on:
@@ -43,7 +43,21 @@ def robot(scene, min_distance=None):
     return r
 
 
+REPS = 1
+
+
 def run(name, problem, out_dir):
+    """Plans `problem` REPS times; the solve time is the median."""
+    times = []
+    for _ in range(REPS):
+        r = run_once(name, problem, out_dir)
+        times.append(r["solve_s"])
+    if None not in times:
+        r["solve_s"] = sorted(times)[len(times) // 2]
+    return r
+
+
+def run_once(name, problem, out_dir):
     path = os.path.join(out_dir, name + ".json")
     with open(path, "w") as f:
         json.dump(problem, f)
@@ -127,7 +141,10 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=None)
     ap.add_argument("--only", nargs="*")
+    ap.add_argument("--reps", type=int, default=1, help="plans per case; the solve time is the median")
     a = ap.parse_args()
+    global REPS
+    REPS = max(1, a.reps)
     out_dir = a.out or tempfile.mkdtemp(prefix="gcs-iiwa-")
     os.makedirs(out_dir, exist_ok=True)
     if not os.path.exists(BIN):

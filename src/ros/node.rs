@@ -124,9 +124,12 @@ pub fn run_node(cfg: &NodeConfig) -> Result<(), NodeError> {
             std::fs::read_to_string(f).map_err(|e| NodeError::Data(format!("{}: {e}", f.display())))?;
         state.set_robot(&text, &f.display().to_string(), cfg);
     }
+    // The DDS context outlives the task set: tasks still holding DDS entities (the node's
+    // spinner) are dropped with the set, and their entities leave while DDS still runs.
+    let context = Context::new().map_err(ros)?;
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(ros)?;
     let local = tokio::task::LocalSet::new();
-    local.block_on(&rt, serve(cfg, state))
+    local.block_on(&rt, serve(cfg, state, &context))
 }
 
 /// Who asked for a plan: where its answer goes.
@@ -204,8 +207,7 @@ enum Done {
     Learned { key: u64, result: Learning },
 }
 
-async fn serve(cfg: &NodeConfig, mut state: State) -> Result<(), NodeError> {
-    let context = Context::new().map_err(ros)?;
+async fn serve(cfg: &NodeConfig, mut state: State, context: &Context) -> Result<(), NodeError> {
     let mut node = context
         .new_node(
             NodeName::new("/", &cfg.node_name).map_err(ros)?,

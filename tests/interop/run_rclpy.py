@@ -17,7 +17,7 @@ then:
   - reads, describes and sets the node's parameters with rclpy's parameter client, and starts a
     second node with a ROS parameter file and -p overrides (rclpy_params.py);
   - runs examples/rclpy_plan.py (the README's example) and the demo client against it;
-  - sends SIGTERM and expects the node to exit 0 and log it.
+  - sends SIGTERM and expects the node to exit 0, log it, and log no ERROR line.
 Prints one line per check and `N passed, M failed`; exits 1 on a failure.
 """
 import argparse
@@ -219,8 +219,10 @@ def main():
                 code = None
             check("SIGTERM ends the node", code == 0, f"exit {code} after {time.time() - t0:.2f} s")
             log.flush()
-            said = "SIGTERM: shutting down" in open(log.name).read()
-            check("the node logs the SIGTERM", said)
+            text = open(log.name).read()
+            check("the node logs the SIGTERM", "SIGTERM: shutting down" in text)
+            errors = [line for line in text.splitlines() if " ERROR " in line or "ERROR\x1b" in line]
+            check("no ERROR line in the node's log", not errors, "; ".join(errors[:3])[-400:])
             node.destroy_node()
             rclpy.shutdown()
         finally:
