@@ -17,7 +17,8 @@ use rayon::prelude::*;
 /// How regions are carved.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CarveSettings {
-    /// Configurations sampled per region to tell whether the obstacles reach it [400].
+    /// Configurations sampled per region to tell whether the obstacles reach it [3000: a region
+    /// that collides in more than 0.1 % of its volume is found with 95 % probability].
     pub samples: usize,
     /// Regions grown inside one cut region at most [4].
     pub max_pieces: usize,
@@ -33,7 +34,7 @@ pub struct CarveSettings {
 impl Default for CarveSettings {
     fn default() -> Self {
         let iris = IrisZoSettings { epsilon: 0.001, ..IrisZoSettings::default() };
-        Self { samples: 400, max_pieces: 4, piece_coverage: 0.9, iris, seed: 7 }
+        Self { samples: 3000, max_pieces: 4, piece_coverage: 0.9, iris, seed: 7 }
     }
 }
 
@@ -96,7 +97,8 @@ type OneCarved = (CarveOutcome, Vec<(String, HPolytope, bool)>);
 
 /// Carves `checker`'s obstacles out of `regions` (named H-polytopes in the checker's
 /// coordinates). Each free configuration of `anchors` (starts and goals that plans use) in a
-/// cut region seeds a piece of its own, so that it stays in a region.
+/// cut region seeds a piece of its own, so that it stays in a region, and so does the
+/// Chebyshev centre of each overlap with another region, so that the edges stay.
 pub fn carve(
     checker: &dyn CollisionChecker,
     regions: &[(String, HPolytope)],
@@ -108,12 +110,16 @@ pub fn carve(
     if let Some((name, _)) = regions.iter().find(|(_, p)| p.dim() != n) {
         return Err(RegionError::invalid(format!("regions.{name}"), format!("not of dimension {n}")));
     }
+    let overlaps = overlap_centres(regions);
     let done: Vec<Result<OneCarved, RegionError>> = regions
         .par_iter()
         .enumerate()
         .map(|(k, (name, p))| {
-            let inside: Vec<&DVector<f64>> =
-                anchors.iter().filter(|q| q.len() == n && p.contains(q, 0.0)).collect();
+            let inside: Vec<&DVector<f64>> = anchors
+                .iter()
+                .filter(|q| q.len() == n && p.contains(q, 0.0))
+                .chain(overlaps.iter().filter(|(i, j, _)| *i == k || *j == k).map(|(_, _, c)| c))
+                .collect();
             carve_one(checker, name, p, &inside, settings, mix_seed(settings.seed, k as u64))
         })
         .collect();
@@ -130,6 +136,20 @@ pub fn carve(
         out.outcomes.push(outcome);
     }
     Ok(out)
+}
+
+/// The Chebyshev centre of each pair of regions whose overlap holds a ball: `(i, j, centre)`.
+fn overlap_centres(regions: &[(String, HPolytope)]) -> Vec<(usize, usize, DVector<f64>)> {
+    let pairs: Vec<(usize, usize)> =
+        (0..regions.len()).flat_map(|i| (i + 1..regions.len()).map(move |j| (i, j))).collect();
+    pairs
+        .into_par_iter()
+        .filter_map(|(i, j)| {
+            let both = regions[i].1.intersection(&regions[j].1).ok()?;
+            let (c, r) = both.chebyshev_center().ok()??;
+            (r > 1e-6).then_some((i, j, c))
+        })
+        .collect()
 }
 
 /// Samples drawn to tell whether a region is reached: a short burn-in from the Chebyshev
