@@ -78,26 +78,11 @@ def log(*a):
 # the problem (iiwa_experiments' fallen_bin construction)
 
 def fallen_bin_problem(out_dir):
-    """Plans tour_ngcs, places the fallen bin as iiwa_experiments.main does, returns the problem."""
+    """Plans tour_ngcs, places the fallen bin (iiwa_experiments.fallen_bin_scene), returns the problem."""
     scene = os.path.join(REPO, "config", "iiwa_scene.json")
     ngcs = json.load(open(os.path.join(ie.BENCH, "iiwa_tour_ngcs.json")))
     base = ie.run("tour_ngcs", {**ngcs, "robot": ie.robot(scene)}, out_dir)
-    # --- the lines of iiwa_experiments.main that place the box ---
-    tr = json.load(open(base["traj"]))
-    legs = {}
-    for seg in tr["segments"]:
-        legs.setdefault(seg["subgraph"], []).append(seg)
-    leg4 = [s for name, segs in legs.items() if "leg4" in str(name) for s in segs] or tr["segments"][len(tr["segments"]) * 3 // 5:]
-    t0, t1 = leg4[0]["t_start"], leg4[-1]["t_start"] + leg4[-1]["duration"]
-    t_mid = t0 + (t1 - t0) / 3.0
-    p, _ = ie.gripper_position(base["traj"], t_mid)
-    sc = json.load(open(scene))
-    sc["obstacles"].append({"name": "fallen_bin", "shape": {"box": {"size": [0.2, 0.2, 0.1]}},
-                            "pose": {"xyz": [p[0], p[1], p[2] - 0.01 - 0.05]}})
-    # ---
-    fallen = os.path.join(out_dir, "scene_fallen_bin.json")
-    json.dump(sc, open(fallen, "w"))
-    log(f"fallen bin centre {[round(v, 3) for v in (p[0], p[1], p[2] - 0.06)]}")
+    fallen, sc = ie.fallen_bin_scene(base["traj"], scene, out_dir)
     return {**ngcs, "robot": ie.robot(fallen, 0.01)}, sc
 
 

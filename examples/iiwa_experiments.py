@@ -105,6 +105,27 @@ def gripper_position(traj, t_query):
     raise SystemExit(f"t={t_query} outside the trajectory")
 
 
+def fallen_bin_scene(traj, scene, out_dir):
+    """Writes `scene` plus a 0.2 x 0.2 x 0.1 m box whose top is 1 cm below the gripper frame a
+    third of the way through leg 4 (LB -> RB, away from the shelf milestones) of the trajectory
+    file `traj`; returns the scene file and its JSON."""
+    tr = json.load(open(traj))
+    legs = {}
+    for seg in tr["segments"]:
+        legs.setdefault(seg["subgraph"], []).append(seg)
+    leg4 = [s for name, segs in legs.items() if "leg4" in str(name) for s in segs] or tr["segments"][len(tr["segments"]) * 3 // 5:]
+    t0, t1 = leg4[0]["t_start"], leg4[-1]["t_start"] + leg4[-1]["duration"]
+    t_mid = t0 + (t1 - t0) / 3.0
+    p, _ = gripper_position(traj, t_mid)
+    sc = json.load(open(scene))
+    sc["obstacles"].append({"name": "fallen_bin", "shape": {"box": {"size": [0.2, 0.2, 0.1]}},
+                            "pose": {"xyz": [p[0], p[1], p[2] - 0.01 - 0.05]}})
+    fallen = os.path.join(out_dir, "scene_fallen_bin.json")
+    json.dump(sc, open(fallen, "w"))
+    print(f"fallen bin at {[round(v, 3) for v in (p[0], p[1], p[2] - 0.06)]} (t = {t_mid:.2f} s of tour_ngcs)", file=sys.stderr)
+    return fallen, sc
+
+
 def carved_problem(problem, scene, margin, out_dir):
     """`problem` with every region replaced by its pieces after the scene's fallen bin is carved
     out of config/iiwa_regions.json (`gcs-planner regions carve`, margin in m)."""
@@ -161,22 +182,7 @@ def main():
     if want("tour_ngcs_d5"):
         results.append(run("tour_ngcs_d5", {**ngcs, "robot": robot(scene, 0.05)}, out_dir))
     if want("fallen_bin") or want("fallen_bin_free"):
-        # A 0.2 x 0.2 x 0.1 m box whose top is 1 cm below the gripper frame in leg 4 (LB -> RB).
-        tr = json.load(open(base["traj"]))
-        legs = {}
-        for seg in tr["segments"]:
-            legs.setdefault(seg["subgraph"], []).append(seg)
-        leg4 = [s for name, segs in legs.items() if "leg4" in str(name) for s in segs] or tr["segments"][len(tr["segments"]) * 3 // 5:]
-        # A third of the way from LB to RB, away from the shelf milestones.
-        t0, t1 = leg4[0]["t_start"], leg4[-1]["t_start"] + leg4[-1]["duration"]
-        t_mid = t0 + (t1 - t0) / 3.0
-        p, _ = gripper_position(base["traj"], t_mid)
-        sc = json.load(open(scene))
-        sc["obstacles"].append({"name": "fallen_bin", "shape": {"box": {"size": [0.2, 0.2, 0.1]}},
-                                "pose": {"xyz": [p[0], p[1], p[2] - 0.01 - 0.05]}})
-        fallen = os.path.join(out_dir, "scene_fallen_bin.json")
-        json.dump(sc, open(fallen, "w"))
-        print(f"fallen bin at {[round(v, 3) for v in (p[0], p[1], p[2] - 0.06)]} (t = {t_mid:.2f} s of tour_ngcs)", file=sys.stderr)
+        fallen, _ = fallen_bin_scene(base["traj"], scene, out_dir)
         results.append(run("fallen_bin_free", {**ngcs, "robot": robot(fallen)}, out_dir))
         results.append(run("fallen_bin", {**ngcs, "robot": robot(fallen, 0.01)}, out_dir))
         if want("fallen_bin_learned"):
