@@ -204,3 +204,34 @@ fn pick_scan_drop_meets_the_task() {
     let duration = t["duration"].as_f64().expect("duration");
     eprintln!("pick, scan and drop: {} segments, {duration:.2} s", moving.len());
 }
+
+/// `gcs-planner plan` on the example with `edit` applied to its text: exit code and stderr.
+fn plan_edited(edit: impl Fn(&str) -> String, name: &str) -> (i32, String) {
+    let text = std::fs::read_to_string(repo("examples/spot/pick_scan_drop.yaml")).expect("example");
+    let edited = edit(&text);
+    assert_ne!(edited, text, "{name}: the edit changed nothing");
+    // Beside the example, so that its relative paths resolve.
+    let path = repo(&format!("examples/spot/.{name}.test.yaml"));
+    std::fs::write(&path, edited).expect("write");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_gcs-planner"))
+        .args(["plan", path.to_str().unwrap(), "--out", "/dev/null"])
+        .output()
+        .expect("runs");
+    let _ = std::fs::remove_file(&path);
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn bad_stage_input_names_the_field() {
+    let (code, err) = plan_edited(|t| t.replacen("    frame: tool", "    frame: no_such_frame", 1), "frame");
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("robot.task_space[0].frame: `no_such_frame` is neither a scene frame nor a link"),
+        "{err}"
+    );
+    let gripper_row = "    - [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]\n    b: [-0.7]";
+    let (code, err) =
+        plan_edited(|t| t.replacen(gripper_row, "    - [0.0, 0.0, 0.0, 1.0]\n    b: [-0.7]", 1), "subspace");
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("connections[1].subspace.A[0]: has 4 entries, expected 10 (dimension)"), "{err}");
+}
