@@ -20,7 +20,7 @@ pub struct CarveSettings {
     /// Configurations sampled per region to tell whether the obstacles reach it [3000: a region
     /// that collides in more than 0.1 % of its volume is found with 95 % probability].
     pub samples: usize,
-    /// Regions grown inside one cut region at most [4].
+    /// Regions grown inside one cut region at most, besides those at anchors and overlaps [1].
     pub max_pieces: usize,
     /// Pieces are added until they hold this fraction of the cut region's free samples [0.9].
     pub piece_coverage: f64,
@@ -34,7 +34,7 @@ pub struct CarveSettings {
 impl Default for CarveSettings {
     fn default() -> Self {
         let iris = IrisZoSettings { epsilon: 0.001, ..IrisZoSettings::default() };
-        Self { samples: 3000, max_pieces: 4, piece_coverage: 0.9, iris, seed: 7 }
+        Self { samples: 3000, max_pieces: 1, piece_coverage: 0.9, iris, seed: 7 }
     }
 }
 

@@ -40,6 +40,8 @@ pub struct State {
     pub learner: Learner,
     /// Plan and watch jobs running (a carve waits for them).
     pub busy: Busy,
+    /// What the last carve did or is doing, for `~/status` (events are about the active plan).
+    pub learning: String,
     /// The key of the objects `setup` holds (None: no objects) and since when they are these.
     objects_key: (Option<u64>, Instant),
     /// The robot among the obstacles that plans keep rows to: `setup`, or without the
@@ -91,6 +93,7 @@ impl State {
             latest: None,
             learner: Learner::new(Arc::new(regions.clone())),
             busy: Busy::default(),
+            learning: String::new(),
             regions: Arc::new(regions),
             objects_key: (None, Instant::now()),
             plan_setup: None,
@@ -131,6 +134,7 @@ impl State {
             "robot": robot,
             "regions": self.regions.regions.len(),
             "regions_learned": self.regions_learned(),
+            "regions_learning": self.learning,
             "served": self.served,
             "last_error": self.last_error,
             "collision_model": self.world.is_some(),
@@ -339,10 +343,9 @@ impl State {
         let busy = self.busy.clone();
         let made = self.world.as_ref()?.objects_scene();
         self.learner.started(key);
-        info!(
-            objects = self.world.as_ref().map_or(0, |w| w.objects.len()),
-            "carving the objects into the regions"
-        );
+        let objects = self.world.as_ref().map_or(0, |w| w.objects.len());
+        self.learning = format!("carving {objects} objects into the regions");
+        info!(objects, "carving the objects into the regions");
         Some(move || {
             (key, made.and_then(|(scene, margin)| carve_regions(&base, &scene, margin, &anchors, &busy)))
         })
@@ -355,7 +358,7 @@ impl State {
             Ok((set, s)) => {
                 self.learner.finished(key, Some(Arc::new(set)));
                 let current = self.objects_key.0 == Some(key);
-                self.set_event(format!(
+                self.learning = format!(
                     "regions learned the objects: {} of {} regions cut, {} now, in {:.2} s{}{}",
                     s.cut,
                     s.regions.0,
@@ -363,7 +366,8 @@ impl State {
                     s.secs,
                     if s.certified { "" } else { " (some pieces not certified)" },
                     if current { "" } else { "; the objects changed since, kept for later" }
-                ));
+                );
+                info!("{}", self.learning);
                 if current {
                     self.follow_objects();
                 }
@@ -371,6 +375,7 @@ impl State {
             Err(e) => {
                 self.learner.finished(key, None);
                 self.last_error = format!("the regions could not learn the objects: {e}");
+                self.learning.clone_from(&self.last_error);
                 warn!("{}", self.last_error);
             }
         }
