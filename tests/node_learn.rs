@@ -19,18 +19,24 @@ fn a_bin_that_stays_is_carved_into_the_regions_and_plans_past_it_need_no_rows() 
     assert!(state.settle(0.0, Instant::now() + Duration::from_millis(1)));
     // Not yet unchanged for learn_after_s: nothing to carve.
     assert!(state.learn_job(&cfg, Instant::now()).is_none());
-    let t0 = Instant::now();
     let problem = state.prepare(&req, &cfg).expect("a problem");
     assert!(problem.robot.is_some(), "before learning, plans keep rows to the bin");
-    let rows = plan_problem(&req, &problem, &state.context(&cfg).unwrap(), Header::default());
-    let rows_s = t0.elapsed().as_secs_f64();
-    assert_eq!(rows.response.error_code, error_codes::SUCCESS, "{}", rows.response.message);
 
     let later = Instant::now() + Duration::from_secs_f64(cfg.obstacles.learn_after_s + 1.0);
     let job = state.learn_job(&cfg, later).expect("the bin stayed: a carve is due");
     assert!(state.learn_job(&cfg, later).is_none(), "one carve at a time");
+    // A plan runs while the carve is under way, as in the node: the carve waits for it, and
+    // the plan (on the shared worker threads) must not wait for the carve.
+    let busy = state.busy.guard();
     let t0 = Instant::now();
-    let (key, result) = job();
+    let carving = std::thread::spawn(job);
+    std::thread::sleep(Duration::from_millis(300));
+    let t1 = Instant::now();
+    let rows = plan_problem(&req, &problem, &state.context(&cfg).unwrap(), Header::default());
+    let rows_s = t1.elapsed().as_secs_f64();
+    drop(busy);
+    assert_eq!(rows.response.error_code, error_codes::SUCCESS, "{}", rows.response.message);
+    let (key, result) = carving.join().expect("the carve");
     let carve_s = t0.elapsed().as_secs_f64();
     let (set, summary) = result.clone().expect("carved");
     eprintln!("carved: {summary:?} in {carve_s:.2} s");

@@ -205,8 +205,15 @@ pub fn carve_regions(
     }
     let regions: Vec<_> =
         base.names.iter().cloned().zip(base.regions.iter().map(ConvexSet::to_hpolytope)).collect();
-    let carved: Carved =
-        carve(&checker, &regions, anchors, &CarveSettings::default()).map_err(|e| e.to_string())?;
+    // A pool of its own: a paused carve holds its threads, which must not be the planner's.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(rayon::current_num_threads())
+        .thread_name(|i| format!("carve-{i}"))
+        .build()
+        .map_err(|e| format!("carve threads: {e}"))?;
+    let carved: Carved = pool
+        .install(|| carve(&checker, &regions, anchors, &CarveSettings::default()))
+        .map_err(|e| e.to_string())?;
     let summary = CarveSummary {
         cut: carved.cut(),
         regions: (regions.len(), carved.regions.len()),
